@@ -1,0 +1,1 @@
+"""Linearization of every model and identification of frequencies from time responses."""

@@ -1,0 +1,77 @@
+"""``flexchain SUBCOMMAND``: one CLI whose subcommands share option names.
+
+Each subcommand lives in :mod:`scenarios.commands` as a module with ``register(subparsers)``
+that adds its parser and sets ``func(args) -> (payload: dict, text: str)``.  With ``--json``
+the payload is printed as one JSON object on stdout; otherwise the text.  A user mistake
+(``ValueError``) prints one line naming the parameter and exits with code 2.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import math
+import sys
+
+from scenarios import __version__
+
+#: Subcommand modules, in the order ``--help`` lists them.
+COMMANDS = ("demo", "truth", "linearize", "simulate")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr and exit code 2."""
+
+    def error(self, message):  # noqa: D401 - argparse API
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(2)
+
+
+def _jsonable(x):
+    """Replace non-finite floats by None so that the output is strict JSON."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if hasattr(x, "tolist"):
+        return _jsonable(x.tolist())
+    return x
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="flexchain", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"flexchain {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=_Parser)
+    for name in COMMANDS:
+        try:
+            mod = importlib.import_module(f"scenarios.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"scenarios.commands.{name}":
+                continue  # subcommand not built yet
+            raise
+        mod.register(sub)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        payload, text = args.func(args)
+    except ValueError as exc:
+        sys.stderr.write(f"flexchain {args.command}: error: {exc}\n")
+        return 2
+    if getattr(args, "json", False):
+        sys.stdout.write(json.dumps(_jsonable(payload)) + "\n")
+    else:
+        sys.stdout.write(text.rstrip("\n") + "\n")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

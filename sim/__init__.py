@@ -1,0 +1,1 @@
+"""Models of the chain: native assumed modes, Exudyn ANCF and floating frame."""

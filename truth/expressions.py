@@ -1,0 +1,67 @@
+"""Characteristic expressions of single links (the paper's eqs 16-18, 20, 22, 29).
+
+With ``x = beta_i L_i``, ``c = cos x``, ``s = sin x``, ``ch = cosh x``, ``sh = sinh x``:
+
+- ``PP = s sh``        pinned-pinned (times a hyperbolic sine), eq 16
+- ``PF = s ch - c sh`` pinned-free, eq 17
+- ``FF = 1 - c ch``    free-free, eq 18
+- ``PSM_i(theta_{i+1}) = Q_i PF_i + 2 m_{i+1} w^2 PP_i sin^2 theta_{i+1}``, pinned/slider-mass, eq 20
+- ``SF_i(theta_i) = Q_i FF_i cos^2 theta_i + m_i w^2 PF_i sin^2 theta_i``, slider-free, eq 22
+- ``FSM_i(theta_{i+1}) = Q_i FF_i + m_{i+1} w^2 PF_i sin^2 theta_{i+1}``, free/slider-mass, eq 29
+
+where ``Q_i = EI_i beta_i^3`` and ``m_i = rho_i L_i``.
+
+PP, PF and FF grow like cosh x.  The ``scaled`` variants return them divided by cosh x,
+computed without overflow or cancellation for any x >= 0; every product form of the
+paper is linear in each link's three expressions, so dividing all of a link's
+expressions by its cosh leaves the roots unchanged.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def sech(x):
+    """1/cosh x without overflow."""
+    x = np.abs(np.asarray(x, dtype=float))
+    e = np.exp(-x)
+    return 2.0 * e / (1.0 + e * e)
+
+
+def PP(x, scaled: bool = False):
+    """sin x sinh x (eq 16); divided by cosh x if ``scaled``."""
+    x = np.asarray(x, dtype=float)
+    if scaled:
+        return np.sin(x) * np.tanh(x)
+    return np.sin(x) * np.sinh(x)
+
+
+def PF(x, scaled: bool = False):
+    """sin x cosh x - cos x sinh x (eq 17); divided by cosh x if ``scaled``."""
+    x = np.asarray(x, dtype=float)
+    if scaled:
+        return np.sin(x) - np.cos(x) * np.tanh(x)
+    return np.sin(x) * np.cosh(x) - np.cos(x) * np.sinh(x)
+
+
+def FF(x, scaled: bool = False):
+    """1 - cos x cosh x (eq 18); divided by cosh x if ``scaled``."""
+    x = np.asarray(x, dtype=float)
+    if scaled:
+        return sech(x) - np.cos(x)
+    return 1.0 - np.cos(x) * np.cosh(x)
+
+
+def PSM(Q, PF_i, PP_i, m_next_w2, theta_next):
+    """Pinned/slider-mass expression, eq 20: Q PF + 2 m_{i+1} w^2 PP sin^2(theta_{i+1})."""
+    return Q * PF_i + 2.0 * m_next_w2 * PP_i * np.sin(theta_next) ** 2
+
+
+def FSM(Q, FF_i, PF_i, m_next_w2, theta_next):
+    """Free/slider-mass expression, eq 29: Q FF + m_{i+1} w^2 PF sin^2(theta_{i+1})."""
+    return Q * FF_i + m_next_w2 * PF_i * np.sin(theta_next) ** 2
+
+
+def SF(Q, FF_i, PF_i, m_w2, theta):
+    """Slider-free expression, eq 22: Q FF cos^2(theta_i) + m_i w^2 PF sin^2(theta_i)."""
+    return Q * FF_i * np.cos(theta) ** 2 + m_w2 * PF_i * np.sin(theta) ** 2

@@ -1,0 +1,225 @@
+"""Natural frequencies of a chain: every root, with multiplicity, none missed.
+
+``form="exact"`` solves the physically consistent chain (:mod:`truth.stiffness`,
+``kinematics="exact"``): any n, either end pinned or free, signed angles, links of
+different properties, a tip mass.  ``form="paper"`` solves the paper's printed
+equations (:mod:`truth.paper`); the count that guarantees no root is missed then comes
+from the model those equations are exact for (``kinematics="paper"``), and each root is
+polished on the printed pole-free form itself.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from truth import paper
+from truth.chain import Chain
+from truth.roots import find_roots
+from truth.stiffness import chain_operator, null_space_size
+
+FORMS = ("exact", "paper")
+
+
+def _check_form(form):
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+
+
+def _check_count(count, max_freq):
+    if max_freq is not None:
+        try:
+            w = float(max_freq)
+        except (TypeError, ValueError):
+            raise ValueError(f"max_freq must be a finite number > 0 (rad/s), got {max_freq!r}") from None
+        if not math.isfinite(w) or w <= 0:
+            raise ValueError(f"max_freq must be a finite number > 0 (rad/s), got {max_freq!r}")
+        return None, w
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise ValueError(f"count must be an integer >= 1, got {count!r}")
+    return int(count), None
+
+
+@dataclass(frozen=True)
+class TruthResult:
+    """Natural frequencies of one chain.
+
+    Attributes
+    ----------
+    chain : Chain
+        The chain that was solved.
+    form : str
+        ``"exact"`` or ``"paper"``.
+    frequencies : ndarray
+        Elastic natural frequencies (rad/s), ascending, repeated by multiplicity.
+    zero_modes : int
+        Number of zero-frequency (rigid-body or mechanism) modes, not in ``frequencies``.
+    equation : str
+        What was solved.
+    """
+
+    chain: Chain
+    form: str
+    frequencies: np.ndarray
+    zero_modes: int
+    equation: str
+    max_freq: float | None = None
+
+    @property
+    def hz(self) -> np.ndarray:
+        return self.frequencies / (2 * np.pi)
+
+    def multiplicities(self, rtol: float = 1e-10):
+        """Distinct frequencies and their multiplicities."""
+        return _cluster(self.frequencies, rtol)
+
+    def to_dict(self) -> dict:
+        return {
+            "form": self.form,
+            "equation": self.equation,
+            "chain": self.chain.to_dict(),
+            "zero_modes": self.zero_modes,
+            "frequencies_rad_s": self.frequencies.tolist(),
+            "max_freq": self.max_freq,
+        }
+
+
+@dataclass(frozen=True)
+class TruthSweep:
+    """Natural frequencies along a sweep of reference angles.
+
+    ``frequencies[b, k]`` is the k-th elastic frequency of ``chains[b]`` (NaN where a
+    ``max_freq`` request found fewer); ``zero_modes[b]`` its zero-frequency mode count.
+    """
+
+    chains: tuple
+    form: str
+    frequencies: np.ndarray
+    zero_modes: np.ndarray
+    equation: str
+    theta: np.ndarray = field(repr=False)
+
+    def to_dict(self) -> dict:
+        return {
+            "form": self.form,
+            "equation": self.equation,
+            "chain": self.chains[0].to_dict() if self.chains else None,
+            "theta_rad": self.theta.tolist(),
+            "theta_deg": np.degrees(self.theta).tolist(),
+            "zero_modes": self.zero_modes.tolist(),
+            "frequencies_rad_s": self.frequencies.tolist(),
+        }
+
+
+def _cluster(w, rtol):
+    vals, mult = [], []
+    for x in np.asarray(w):
+        if vals and abs(x - vals[-1]) <= rtol * max(abs(x), 1.0):
+            mult[-1] += 1
+        else:
+            vals.append(float(x))
+            mult.append(1)
+    return np.array(vals), np.array(mult)
+
+
+def _equation(chains, form):
+    if form == "exact":
+        return ("exact chain: Wittrick-Williams count on the exact dynamic stiffness, "
+                "roots of det(D) prod sin(beta L)")
+    ends = chains[0].ends
+    return f"paper: printed {paper.PRINTED[ends]}" if ends in paper.PRINTED else "paper"
+
+
+def _solve_group(chains, count, max_freq, form):
+    """Roots for chains of one null-space size; returns (nb, K) with NaN padding."""
+    kin = "exact" if form == "exact" else "paper"
+    op = chain_operator(chains, kin)
+    nb = op.size
+    if form == "paper":
+        theta = np.array([c.theta for c in chains]).reshape(nb, -1)
+        first = chains[0]
+
+        def refine(idx, w):
+            return paper.nlink(first, w, theta=theta[idx])
+    else:
+        refine = op.pole_free_det
+    csum = float(np.sum(op.cbeta * op.length))
+    n = chains[0].n
+
+    def upper(k):
+        # count >= J0 - dz >= sum(x_i/pi - 1) - dz, so this w surely holds k+1 roots below.
+        return np.full(nb, (np.pi * (k + 1 + op.dz + n) / csum) ** 2)
+
+    if max_freq is not None:
+        ks = op.count(np.arange(nb), np.full(nb, max_freq))
+        K = int(ks.max())
+    else:
+        ks, K = np.full(nb, count), count
+    roots, _ = find_roots(op.count, refine, upper, nb, K)
+    if max_freq is not None:
+        roots = np.where(np.arange(K)[None, :] < ks[:, None], roots, np.nan)
+    return roots, op.dz
+
+
+def natural_frequencies(chain: Chain, count: int = 10, max_freq: float | None = None,
+                        form: str = "exact") -> TruthResult:
+    """Elastic natural frequencies of ``chain`` (rad/s), ascending with multiplicity.
+
+    Parameters
+    ----------
+    chain : Chain
+    count : int
+        How many frequencies (>= 1); ignored when ``max_freq`` is given.
+    max_freq : float, optional
+        Return every frequency below this (rad/s) instead.
+    form : {"exact", "paper"}
+        The physical chain, or the paper's printed equations (error where none is printed).
+
+    Returns
+    -------
+    TruthResult
+    """
+    _check_form(form)
+    count, max_freq = _check_count(count, max_freq)
+    if not isinstance(chain, Chain):
+        raise ValueError(f"chain must be a Chain, got {type(chain).__name__}")
+    if form == "paper":
+        paper.nlink(chain, np.array([1.0]))  # raises if no printed form exists
+    roots, dz = _solve_group((chain,), count, max_freq, form)
+    w = roots[0]
+    w = w[np.isfinite(w)]
+    return TruthResult(chain=chain, form=form, frequencies=w, zero_modes=dz,
+                       equation=_equation((chain,), form), max_freq=max_freq)
+
+
+def sweep(chain: Chain, theta, count: int = 10, form: str = "exact") -> TruthSweep:
+    """Frequencies of ``chain`` at many reference angles at once (vectorised).
+
+    Parameters
+    ----------
+    chain : Chain
+        Links and ends; its own angles are replaced.
+    theta : array_like
+        Shape (B,) for theta_2 of a 2-link chain, or (B, n-1), in radians.
+    """
+    _check_form(form)
+    count, _ = _check_count(count, None)
+    th = np.asarray(theta, dtype=float)
+    if th.ndim == 1:
+        th = th[:, None]
+    if th.ndim != 2 or th.shape[1] != chain.n - 1:
+        raise ValueError(f"theta must have shape (B, {chain.n - 1}) for {chain.n} links, "
+                         f"got {np.shape(theta)}")
+    chains = tuple(chain.with_theta(tuple(t)) for t in th)  # validates every angle
+    if form == "paper":
+        paper.nlink(chain, np.array([1.0]))
+    kin = "exact" if form == "exact" else "paper"
+    dzs = np.array([null_space_size(c, kin) for c in chains])
+    out = np.full((len(chains), count), np.nan)
+    for dz in np.unique(dzs):
+        sel = np.nonzero(dzs == dz)[0]
+        roots, _ = _solve_group(tuple(chains[i] for i in sel), count, None, form)
+        out[sel] = roots
+    return TruthSweep(chains=chains, form=form, frequencies=out, zero_modes=dzs,
+                      equation=_equation(chains, form), theta=th)
