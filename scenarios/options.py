@@ -124,3 +124,15 @@ def sweep_from_args(args) -> tuple[list[float], list[Chain]]:
     if args.link and len(args.link) > 2:
         raise ValueError("--link: a theta_2 sweep is for a 2-link chain; give --link once or twice")
     return degs, [chain_from_args(args, theta_deg=[d]) for d in degs]
+
+
+def add_model_options(p: argparse.ArgumentParser, models, default: str) -> None:
+    """``--model``, ``--basis``, ``--modes``, ``--elements``: the same names in every subcommand."""
+    p.add_argument("--model", default=default, choices=list(models),
+                   help=f"model ({', '.join(models)}; default {default})")
+    p.add_argument("--basis", default="mass-augmented", metavar="B",
+                   help="assumed-mode family, or one per link comma-separated "
+                        "(clamped-free, pinned-free, mass-augmented, free-free)")
+    p.add_argument("--modes", type=int, default=5, metavar="N", help="modes per link (default 5)")
+    p.add_argument("--elements", type=int, default=None, metavar="n",
+                   help="finite elements per link (ANCF; default per model)")
