@@ -1,0 +1,686 @@
+"""Native large-articulation assumed-modes model of a planar pinned-free chain.
+
+Model data and pure functions of the state; the time integrators live in
+:mod:`sim.integrators` and :func:`simulate` ties the two together into a
+:class:`~sim.history.TimeHistory`.
+
+Kinematics: link i's frame sits at its inboard joint along its undeformed axis, at the
+absolute angle theta_1 + ... + theta_i; the link bends by ``w_i(x, t) = sum_j phi_ij(x)
+eta_ij(t)`` (the elastic modes of a family of :mod:`sim.modes`) and is axially rigid; link
+i+1's frame sits at the deformed tip of link i, rotated by theta_{i+1} from link i's frame.
+With ``stiffening=True`` each link also shortens by the second-order foreshortening
+``u_i(x) = -1/2 int_0^x w_i'^2`` -- the geometric (centrifugal) stiffening that fast
+articulation needs.  The kinetic energy of these kinematics is exact (no small-angle or
+small-rate approximation); the elastic energy is ``1/2 eta^T K eta`` with
+``K = int EI phi'' phi''``.  Lagrange's equations ``M(q) q'' + c(q, q') + K q = Q`` are
+assembled by :mod:`sim.amm_kernel` from modal integrals precomputed here by Gauss-Legendre
+quadrature, with ``q = [theta_1, eta_1 (N), theta_2, eta_2 (N), ...]``.
+
+Joint torques act on the cross-sections either side of a joint: their generalized force is
+``tau_i b_i`` with ``b_i . q' = theta_i' + w_i'(0)' - w_{i-1}'(L)'``, the material relative
+rotation rate at joint i (to first order in the slopes).  Joint viscous damping is a torque
+``-c_i b_i . q'``; modal damping ``-2 zeta omega_j eta_j'`` in the family's own normalisation.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim import amm_kernel as _k
+from sim.history import TimeHistory
+from sim.initial import default_amplitude, initial_state
+from sim.integrators import SecondOrderProblem, get_method
+from truth.chain import Chain
+
+#: Mode families usable here: their shapes vanish at the inboard joint (w(0) = 0), as the
+#: kinematics require (link i's frame origin *is* the joint).
+BASES = ("clamped-free", "pinned-free", "mass-augmented")
+BACKENDS = ("numba", "numpy")
+
+
+def _gauss(a, b, n):
+    x, w = np.polynomial.legendre.leggauss(n)
+    return a + (b - a) * (x + 1.0) / 2.0, (b - a) * w / 2.0
+
+
+def _foreshortening_tensor(modes, x, n_sub):
+    """``G_jk(x) = int_0^x phi_j' phi_k'`` at each point of ``x`` -> (len(x), N, N)."""
+    out = np.empty((x.size, modes.lam.size, modes.lam.size))
+    for g, xg in enumerate(x):
+        xs, ws = _gauss(0.0, xg, n_sub)
+        d1 = modes.eval(xs, 1)
+        out[g] = (d1 * ws[:, None]).T @ d1
+    return out
+
+
+@dataclass(frozen=True)
+class LinkIntegrals:
+    """The modal integrals of one link that the equations of motion need.
+
+    Attributes
+    ----------
+    mass, s1, s2 : float
+        ``int rho``, ``int rho x``, ``int rho x^2`` of the link alone.
+    alpha, hmom : ndarray (N,)
+        ``int rho phi_j`` and ``int rho x phi_j`` (the paper's eqs 42, 43).
+    Mphi : ndarray (N, N)
+        ``int rho phi_i phi_j`` (eq 44; not the identity for mass-augmented modes).
+    K : ndarray (N, N)
+        ``int EI phi_i'' phi_j''``.
+    phi0d, phiL, phiLd : ndarray (N,)
+        ``phi_j'(0)``, ``phi_j(L)``, ``phi_j'(L)``.
+    omega : ndarray (N,)
+        The family's own frequencies (rad/s), for modal damping.
+    Gbar, Gx, GL, Gp, GG : ndarray
+        Foreshortening integrals (see :mod:`sim.amm_kernel`), or None without stiffening.
+    """
+
+    mass: float
+    s1: float
+    s2: float
+    alpha: np.ndarray
+    hmom: np.ndarray
+    Mphi: np.ndarray
+    K: np.ndarray
+    phi0d: np.ndarray
+    phiL: np.ndarray
+    phiLd: np.ndarray
+    omega: np.ndarray
+    Gbar: np.ndarray | None = None
+    Gx: np.ndarray | None = None
+    GL: np.ndarray | None = None
+    Gp: np.ndarray | None = None
+    GG: np.ndarray | None = None
+
+
+def link_integrals(modes, stiffening: bool = False, n_gauss: int | None = None) -> LinkIntegrals:
+    """Modal integrals of one link's modes by Gauss-Legendre quadrature.
+
+    Parameters
+    ----------
+    modes : sim.modes.LinkModes
+        The link's elastic modes (``link``, ``lam``, ``omega``, ``eval``).
+    stiffening : bool
+        Also the foreshortening integrals.
+    n_gauss : int, optional
+        Points on the link; default ``8 N + 24``, enough for the product of four
+        derivatives of the highest mode (the foreshortening tensor) to round-off.
+    """
+    lk = modes.link
+    N = modes.lam.size
+    if n_gauss is None:
+        n_gauss = 8 * N + 24
+    L, rho, EI = lk.length, lk.rho, lk.EI
+    x, w = _gauss(0.0, L, n_gauss)
+    phi = modes.eval(x, 0)
+    phi2 = modes.eval(x, 2)
+    rw = rho * w
+    ends = np.array([0.0, L])
+    d1_ends = modes.eval(ends, 1)
+    out = dict(
+        mass=rho * L, s1=rho * L ** 2 / 2.0, s2=rho * L ** 3 / 3.0,
+        alpha=rw @ phi, hmom=(rw * x) @ phi, Mphi=(phi * rw[:, None]).T @ phi,
+        K=EI * (phi2 * w[:, None]).T @ phi2,
+        phi0d=d1_ends[0], phiL=modes.eval(ends[1:], 0)[0], phiLd=d1_ends[1],
+        omega=np.asarray(modes.omega, dtype=float))
+    if stiffening:
+        G = _foreshortening_tensor(modes, x, 4 * N + 16)
+        out["Gbar"] = np.einsum("g,gjk->jk", rw, G)
+        out["Gx"] = np.einsum("g,gjk->jk", rw * x, G)
+        out["GL"] = _foreshortening_tensor(modes, ends[1:], n_gauss)[0]
+        out["Gp"] = np.einsum("g,gl,gjk->ljk", rw, phi, G).reshape(N, N * N)
+        # GG[(j,k),(a,b)] = int rho G_ja G_kb: contractions with eta x eta become mat-vecs
+        out["GG"] = np.einsum("g,gja,gkb->jkab", rw, G, G).reshape(N * N, N * N)
+    return LinkIntegrals(**out)
+
+
+def _family_modes(family, chain, i, n_modes):
+    from sim.modes import link_modes  # issue 3's mode families
+    tip = chain.outboard_mass(i) if family == "mass-augmented" else 0.0
+    return link_modes(family, chain.links[i], n_modes, tip_mass=tip)
+
+
+def _parse_basis(basis, n):
+    if isinstance(basis, str):
+        names = [b.strip() for b in basis.split(",")]
+        if len(names) == 1:
+            names = names * n
+    else:
+        names = list(basis)
+    if len(names) != n:
+        raise ValueError(f"basis: give one family for all links or one per link ({n}), "
+                         f"got {len(names)}")
+    for b in names:
+        if isinstance(b, str) and b not in BASES:
+            hint = (" (free-free shapes do not vanish at the joint that link i's frame sits on)"
+                    if b == "free-free" else "")
+            raise ValueError(f"basis must be one of {', '.join(BASES)}; got {b!r}{hint}")
+    return names
+
+
+def _nonneg_per_joint(name, value, n):
+    v = np.broadcast_to(np.asarray(value, dtype=float), (n,)) if np.ndim(value) == 0 else \
+        np.asarray(value, dtype=float).ravel()
+    if v.shape != (n,):
+        raise ValueError(f"{name} must be one number or one per joint ({n}), got {v.size}")
+    if not np.all(np.isfinite(v)) or np.any(v < 0):
+        raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+    return v.copy()
+
+
+class AMMModel:
+    """Equations of motion of a pinned-free chain in assumed modes.
+
+    Parameters
+    ----------
+    chain : Chain
+        Pinned-free, n >= 1 links; ``chain.tip_mass`` is a payload at the outboard tip.
+    basis : str or sequence
+        A family of :data:`BASES` for every link, comma-separated or a sequence with one per
+        link; a sequence may also hold ready ``LinkModes``-like objects (``link``, ``lam``,
+        ``omega``, ``eval``).  ``"mass-augmented"`` augments link i with the mass outboard of
+        it (the paper's recommended set: the last link's modes are then pinned-free).
+    modes : int
+        Elastic modes per link, >= 1.
+    stiffening : bool
+        Second-order foreshortening of each link (geometric stiffening); off by default.
+    gravity : float or (2,) array
+        Gravity vector in the plane (m/s^2), ground frame; a number g means (0, -g).
+    joint_damping : float or (n,)
+        Viscous joint damping (N m s/rad), joint 1 is the ground pin.
+    modal_damping : float
+        Damping ratio of every elastic mode (in the family's normalisation).
+    backend : {"numba", "numpy"}
+        Compiled or plain-numpy evaluation of the same kernel.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter, for a chain that is not pinned-free, an unknown basis, a
+        number of modes < 1 and so on.
+    """
+
+    def __init__(self, chain: Chain, basis="mass-augmented", modes: int = 5, *,
+                 stiffening: bool = False, gravity=0.0, joint_damping=0.0,
+                 modal_damping: float = 0.0, backend: str = "numba", n_gauss: int | None = None):
+        if not isinstance(chain, Chain):
+            raise ValueError(f"chain must be a truth.chain.Chain, got {type(chain).__name__}")
+        if chain.ends != "pinned-free":
+            raise ValueError(f"chain ends must be pinned-free for the assumed-modes simulator, "
+                             f"got {chain.ends!r}")
+        if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or modes < 1:
+            raise ValueError(f"modes (elastic modes per link) must be an integer >= 1, got {modes!r}")
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
+        self.chain = chain
+        self.n = n = chain.n
+        self.N = N = int(modes)
+        self.stiffening = bool(stiffening)
+        self.backend = backend
+        names = _parse_basis(basis, n)
+        self.link_modes = []
+        for i, b in enumerate(names):
+            lm = _family_modes(b, chain, i, N) if isinstance(b, str) else b
+            if lm.lam.size != N:
+                raise ValueError(f"basis[{i}] has {lm.lam.size} modes, expected modes = {N}")
+            if lm.link != chain.links[i]:
+                raise ValueError(f"basis[{i}] was built for another link than chain.links[{i}]")
+            self.link_modes.append(lm)
+        self.basis = tuple(b if isinstance(b, str) else getattr(b, "family", "custom")
+                           for b in names)
+        self.integrals = [link_integrals(lm, self.stiffening, n_gauss) for lm in self.link_modes]
+
+        g = np.asarray(gravity, dtype=float)
+        g = np.array([0.0, -float(g)]) if g.ndim == 0 else g.ravel().copy()
+        if g.shape != (2,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity must be a finite number or a 2-vector, got {gravity!r}")
+        self.gravity = g
+        self.joint_damping = _nonneg_per_joint("joint_damping", joint_damping, n)
+        zeta = float(modal_damping)
+        if not math.isfinite(zeta) or zeta < 0:
+            raise ValueError(f"modal_damping must be a finite damping ratio >= 0, got {modal_damping!r}")
+        self.modal_damping = zeta
+
+        self.nq = n * (N + 1)
+        self.theta_index = np.arange(n) * (N + 1)
+        self.eta_index = self.theta_index[:, None] + 1 + np.arange(N)[None, :]
+        self._pack()
+
+    # -- arrays of the kernel -----------------------------------------------------------------
+    def _pack(self):
+        n, N, I = self.n, self.N, self.integrals
+        self._lin = np.array([[it.mass, it.s1, it.s2, lk.length]
+                              for it, lk in zip(I, self.chain.links)])
+        stack = lambda name: np.ascontiguousarray(np.array([getattr(it, name) for it in I]))  # noqa: E731
+        self._alpha, self._hmom, self._phiL, self._Mphi = (
+            stack("alpha"), stack("hmom"), stack("phiL"), stack("Mphi"))
+        if self.stiffening:
+            self._Gbar, self._Gx, self._GL, self._Gp, self._GG = (
+                stack("Gbar"), stack("Gx"), stack("GL"), stack("Gp"), stack("GG"))
+        else:  # never read: empty arrays of the right rank keep one compiled signature
+            self._Gbar = self._Gx = self._GL = np.zeros((n, 0, 0))
+            self._Gp = self._GG = np.zeros((n, 0, 0))
+        # elastic stiffness and damping, block diagonal in the modal coordinates
+        K = np.zeros((self.nq, self.nq))
+        D = np.zeros((self.nq, self.nq))
+        for i, it in enumerate(I):
+            e = self.eta_index[i]
+            K[np.ix_(e, e)] = it.K
+            D[np.ix_(e, e)] = np.diag(2.0 * self.modal_damping * it.omega)
+        B = self.joint_map()
+        D += B.T @ (self.joint_damping[:, None] * B)
+        self.K, self.D = K, D
+        self._damped = bool(np.any(D != 0.0))
+        self._args = (self.stiffening, self.gravity, float(self.chain.tip_mass), self._lin,
+                      self._alpha, self._hmom, self._phiL, self._Mphi, self._Gbar, self._Gx,
+                      self._GL, self._Gp, self._GG)
+        py = self.backend == "numpy"
+        self._mass_force = _k.mass_force.py_func if py else _k.mass_force
+        self._accel = _k.accel.py_func if py else _k.accel
+        self._frames = _k.frames.py_func if py else _k.frames
+
+    def joint_map(self) -> np.ndarray:
+        """(n, nq) rows b_i: ``b_i . q'`` is the material relative rotation rate at joint i."""
+        B = np.zeros((self.n, self.nq))
+        for i, it in enumerate(self.integrals):
+            B[i, self.theta_index[i]] = 1.0
+            B[i, self.eta_index[i]] += it.phi0d
+            if i > 0:
+                B[i, self.eta_index[i - 1]] -= self.integrals[i - 1].phiLd
+        return B
+
+    # -- equations of motion ------------------------------------------------------------------
+    def internal_forces(self, q, qd):
+        """Elastic and damping generalized forces ``-K q - D q'``."""
+        Q = -(self.K @ q)
+        if self._damped:
+            Q -= self.D @ qd
+        return Q
+
+    def mass_force(self, q, qd, Q=None):
+        """``(M(q), f(q, q'))`` with ``M q'' = f``: inertia, gravity, elasticity, damping and
+        the extra generalized forces ``Q`` (nq,) if given."""
+        q = np.ascontiguousarray(q, dtype=float)
+        qd = np.ascontiguousarray(qd, dtype=float)
+        Qe = self.internal_forces(q, qd)
+        if Q is not None:
+            Qe = Qe + Q
+        return self._mass_force(q, qd, Qe, *self._args)
+
+    def accel(self, q, qd, Q=None):
+        """``q'' = M^-1 f``."""
+        q = np.ascontiguousarray(q, dtype=float)
+        qd = np.ascontiguousarray(qd, dtype=float)
+        Qe = self.internal_forces(q, qd)
+        if Q is not None:
+            Qe = Qe + Q
+        return self._accel(q, qd, Qe, *self._args)
+
+    def mass_matrix(self, q) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        return self.mass_force(q, np.zeros_like(q))[0]
+
+    # -- monitors -----------------------------------------------------------------------------
+    def frames(self, q):
+        """Ground positions of the joints and the tip (n+1, 2), absolute link angles (n,)."""
+        return self._frames(np.ascontiguousarray(q, dtype=float), self.stiffening, self._lin,
+                            self._alpha, self._phiL, self._GL)
+
+    def tip(self, q) -> np.ndarray:
+        """Outboard tip position in the ground frame (2,)."""
+        return self.frames(q)[0][-1]
+
+    def kinetic_energy(self, q, qd) -> float:
+        qd = np.asarray(qd, dtype=float)
+        return 0.5 * float(qd @ self.mass_matrix(q) @ qd)
+
+    def potential_energy(self, q) -> float:
+        """Elastic energy plus the potential of gravity (zero with the chain along x at y = 0)."""
+        q = np.asarray(q, dtype=float)
+        V = 0.5 * float(q @ self.K @ q)
+        if np.any(self.gravity != 0.0):
+            pos, ang = self.frames(q)
+            for i, it in enumerate(self.integrals):
+                eta = q[self.eta_index[i]]
+                sx = it.s1 - (0.5 * eta @ it.Gbar @ eta if self.stiffening else 0.0)
+                sy = it.alpha @ eta
+                c, s = math.cos(ang[i]), math.sin(ang[i])
+                first = it.mass * pos[i] + np.array([c * sx - s * sy, s * sx + c * sy])
+                V -= float(self.gravity @ first)
+            V -= self.chain.tip_mass * float(self.gravity @ pos[-1])
+        return V
+
+    def energy(self, q, qd) -> float:
+        """Total mechanical energy T + V (J)."""
+        return self.kinetic_energy(q, qd) + self.potential_energy(q)
+
+    def angular_momentum(self, q, qd) -> float:
+        """Angular momentum about the ground pin (kg m^2/s).
+
+        theta_1 rotates the whole chain rigidly about the pin and appears in no term of the
+        kinetic energy, so its conjugate momentum ``(M q')_1`` is the angular momentum.
+        """
+        qd = np.asarray(qd, dtype=float)
+        return float(self.mass_matrix(q)[0] @ qd)
+
+    def points(self, q, qd, x_per_link):
+        """Ground positions and velocities of material points, evaluated point by point.
+
+        Independent of the kernel's modal integrals (shapes are evaluated at the points and
+        the joints chained directly): tests integrate kinetic energy and angular momentum
+        with it.
+
+        Returns
+        -------
+        list of (pos (m, 2), vel (m, 2)) per link.
+        """
+        q = np.asarray(q, dtype=float)
+        qd = np.asarray(qd, dtype=float)
+        o = np.zeros(2)
+        vo = np.zeros(2)
+        ang = om = 0.0
+        out = []
+        for i, lm in enumerate(self.link_modes):
+            L = lm.link.length
+            eta, etad = q[self.eta_index[i]], qd[self.eta_index[i]]
+            ang += q[self.theta_index[i]]
+            om += qd[self.theta_index[i]]
+            x = np.append(np.asarray(x_per_link[i], dtype=float), L)
+            phi = lm.eval(x, 0)
+            px, py = x.copy(), phi @ eta
+            vx, vy = np.zeros_like(x), phi @ etad
+            if self.stiffening:
+                G = _foreshortening_tensor(lm, x, 4 * self.N + 16)
+                px -= 0.5 * np.einsum("j,gjk,k->g", eta, G, eta)
+                vx -= np.einsum("j,gjk,k->g", eta, G, etad)
+            c, s = math.cos(ang), math.sin(ang)
+            R = np.array([[c, -s], [s, c]])
+            p = np.stack([px, py], 1)
+            v = np.stack([vx - om * py, vy + om * px], 1)  # Omega J p + p'
+            pos = o + p @ R.T
+            vel = vo + v @ R.T
+            out.append((pos[:-1], vel[:-1]))
+            o, vo = pos[-1], vel[-1]
+        return out
+
+    # -- initial conditions -------------------------------------------------------------------
+    def initial_coordinates(self, theta1: float = 0.0, rates=None, amplitude=None):
+        """``(q0, qd0)`` for :func:`sim.initial.initial_state`'s rigid coast plus bending.
+
+        Each link's deflection, taken from the shared initial state in the link's own frame,
+        is projected onto its modes by mass-weighted least squares
+        (``Mphi eta = int rho phi w``); the joint rates come from the links' absolute angular
+        velocities; there is no elastic velocity.
+        """
+        xs = [_gauss(0.0, lk.length, 8 * self.N + 24) for lk in self.chain.links]
+        st = initial_state(self.chain, [x for x, _ in xs], theta1, rates, amplitude)
+        q0 = np.zeros(self.nq)
+        qd0 = np.zeros(self.nq)
+        prev_angle = prev_omega = 0.0
+        for i, (lm, it, s, (x, w)) in enumerate(zip(self.link_modes, self.integrals, st, xs)):
+            c, sn = math.cos(s["angle"]), math.sin(s["angle"])
+            rel = s["pos"] - s["origin"]
+            defl = -sn * rel[:, 0] + c * rel[:, 1]  # component along the link frame's y axis
+            q0[self.theta_index[i]] = s["angle"] - prev_angle
+            qd0[self.theta_index[i]] = s["omega"] - prev_omega
+            rhs = (lm.link.rho * w * defl) @ lm.eval(x, 0)
+            q0[self.eta_index[i]] = np.linalg.solve(it.Mphi, rhs)
+            prev_angle, prev_omega = s["angle"], s["omega"]
+        return q0, qd0
+
+    def settings(self) -> dict:
+        return {"basis": list(self.basis), "modes": self.N, "stiffening": self.stiffening,
+                "gravity": self.gravity.tolist(), "joint_damping": self.joint_damping.tolist(),
+                "modal_damping": self.modal_damping, "backend": self.backend}
+
+    def max_frequency(self) -> float:
+        """Largest family frequency among the links' modes (rad/s)."""
+        return float(max(np.max(it.omega) for it in self.integrals))
+
+
+def _as_profile(fn, name):
+    if fn is None:
+        return None
+    if not callable(fn):
+        raise ValueError(f"{name} must be a callable t -> (theta, theta', theta''), got {fn!r}")
+    return fn
+
+
+class AMMProblem(SecondOrderProblem):
+    """The model as an integrator's :class:`SecondOrderProblem`.
+
+    Parameters
+    ----------
+    model : AMMModel
+    torque : callable, optional
+        ``torque(t, q, qd) -> (n,)`` joint torques (N m); joint 1 is the ground pin.
+    prescribed : sequence of (callable or None), optional
+        One entry per joint: ``f(t) -> (theta, theta', theta'')`` drives that joint angle
+        (a servo that follows the profile exactly); None leaves it free.  The integrator
+        then sees only the free coordinates.
+
+    Notes
+    -----
+    Auxiliary integrals (present when a torque, a drive or damping is): work of the joint
+    torques, work of the drives and the work of damping (<= 0).
+    """
+
+    AUX = ("work_torques", "work_drive", "work_damping")
+
+    def __init__(self, model: AMMModel, torque=None, prescribed=None):
+        self.model = model
+        if torque is not None and not callable(torque):
+            raise ValueError(f"torque must be a callable (t, q, qd) -> (n,) torques, got {torque!r}")
+        self.torque = torque
+        n = model.n
+        if prescribed is None:
+            prescribed = [None] * n
+        prescribed = list(prescribed)
+        if len(prescribed) != n:
+            raise ValueError(f"prescribed must hold one entry (callable or None) per joint ({n}), "
+                             f"got {len(prescribed)}")
+        self.prescribed = [_as_profile(f, f"prescribed[{i}]") for i, f in enumerate(prescribed)]
+        self.p_idx = np.array([model.theta_index[i] for i, f in enumerate(self.prescribed)
+                               if f is not None], dtype=int)
+        self.f_idx = np.setdiff1d(np.arange(model.nq), self.p_idx)
+        self.nq = self.f_idx.size
+        if self.nq == 0:
+            raise ValueError("prescribed: nothing left to integrate")
+        self.B = model.joint_map()
+        self.naux = 3 if (torque is not None or self.p_idx.size or model._damped) else 0
+        self._cache = None
+
+    # full state from the free coordinates
+    def drive(self, t):
+        """Prescribed angles, rates and accelerations at t, each (n_prescribed,)."""
+        vals = [f(t) for f in self.prescribed if f is not None]
+        if not vals:
+            return np.zeros(0), np.zeros(0), np.zeros(0)
+        a = np.asarray(vals, dtype=float).reshape(-1, 3)
+        return a[:, 0], a[:, 1], a[:, 2]
+
+    def full_state(self, t, qf, qdf):
+        """(q, q', theta''_prescribed) of the whole chain from the free coordinates."""
+        if self.p_idx.size == 0:
+            return np.asarray(qf, dtype=float), np.asarray(qdf, dtype=float), np.zeros(0)
+        th, thd, thdd = self.drive(t)
+        q = np.empty(self.model.nq)
+        qd = np.empty(self.model.nq)
+        q[self.f_idx], qd[self.f_idx] = qf, qdf
+        q[self.p_idx], qd[self.p_idx] = th, thd
+        return q, qd, thdd
+
+    def generalized_torques(self, t, q, qd):
+        """``B^T tau`` and tau, for the joint torques at a full state."""
+        if self.torque is None:
+            return None, None
+        tau = np.asarray(self.torque(t, q, qd), dtype=float).ravel()
+        if tau.shape != (self.model.n,):
+            raise ValueError(f"torque must return one torque per joint ({self.model.n}), "
+                             f"got shape {tau.shape}")
+        return self.B.T @ tau, tau
+
+    def _evaluate(self, t, qf, qdf):
+        key = (t, qf.tobytes(), qdf.tobytes())
+        if self._cache is not None and self._cache[0] == key:
+            return self._cache[1]
+        q, qd, thdd = self.full_state(t, qf, qdf)
+        Qt, _ = self.generalized_torques(t, q, qd)
+        M, f = self.model.mass_force(q, qd, Qt)
+        val = (q, qd, thdd, M, f, Qt)
+        self._cache = (key, val)
+        return val
+
+    def mass_force(self, t, qf, qdf):
+        q, qd, thdd, M, f, _ = self._evaluate(t, qf, qdf)
+        if self.p_idx.size == 0:
+            return M, f
+        F, P = self.f_idx, self.p_idx
+        return M[np.ix_(F, F)], f[F] - M[np.ix_(F, P)] @ thdd
+
+    def accel(self, t, qf, qdf):
+        if self.p_idx.size == 0 and self.torque is None:
+            return self.model.accel(qf, qdf)  # one compiled call
+        M, f = self.mass_force(t, qf, qdf)
+        return np.linalg.solve(M, f)
+
+    def drive_torques(self, t, qf, qdf, qddf):
+        """Torques the drives apply to follow their profiles (n_prescribed,)."""
+        q, qd, thdd, M, f, _ = self._evaluate(t, qf, qdf)
+        P, F = self.p_idx, self.f_idx
+        return M[np.ix_(P, F)] @ qddf + M[np.ix_(P, P)] @ thdd - f[P]
+
+    def aux_rates(self, t, qf, qdf):
+        q, qd, thdd, M, f, Qt = self._evaluate(t, qf, qdf)
+        out = np.zeros(3)
+        if Qt is not None:
+            out[0] = Qt @ qd
+        if self.p_idx.size:
+            qdd = np.linalg.solve(*self.mass_force(t, qf, qdf))
+            out[1] = self.drive_torques(t, qf, qdf, qdd) @ qd[self.p_idx]
+        if self.model._damped:
+            out[2] = -(qd @ self.model.D @ qd)
+        return out
+
+
+def _default_step(model: AMMModel, duration: float) -> float:
+    # 25 steps per period of the highest modelled mode keeps its frequency error near 0.5 %
+    return min(0.25 / model.max_frequency(), duration / 10.0)
+
+
+def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: float = 4.0,
+             integrator: str = "dop853", step: float | None = None, rtol: float = 1e-10,
+             atol: float = 1e-12, rho_inf: float = 0.9, theta1: float = 0.0, rates=None,
+             amplitude: float | None = None, stiffening: bool = False, gravity=0.0,
+             joint_damping=0.0, modal_damping: float = 0.0, torque=None, prescribed=None,
+             dt_out: float | None = None, backend: str = "numba",
+             max_wall_s: float | None = None) -> TimeHistory:
+    """Simulate a pinned-free chain in assumed modes from the shared initial state.
+
+    Parameters
+    ----------
+    chain : Chain
+    basis, modes, stiffening, gravity, joint_damping, modal_damping, backend
+        See :class:`AMMModel`.
+    duration : float
+        Simulated time (s), > 0.
+    integrator : {"dop853", "generalized-alpha"}
+    step : float, optional
+        Fixed step of generalized-alpha (s); default ``0.25 / omega_max`` of the modes
+        (ignored by DOP853 except as its largest step).
+    rtol, atol : float
+        DOP853 tolerances.
+    rho_inf : float
+        Generalized-alpha spectral radius (1: no numerical damping).
+    theta1, rates, amplitude
+        Initial state (:func:`sim.initial.initial_state`): link 1's angle (rad), the joint
+        rates of the rigid coast (rad/s) and the bending amplitude (m).
+    torque, prescribed
+        See :class:`AMMProblem`.  A prescribed joint 1 overrides ``theta1`` and its rate.
+    dt_out : float, optional
+        Output interval; default duration/1000 (generalized-alpha: nearest whole steps).
+    max_wall_s : float, optional
+        Stop (status says so) after this much wall time.
+
+    Returns
+    -------
+    TimeHistory
+        ``q``, ``qd``, ``energy``, ``tip``; ``signals``: ``eta`` (modal coordinates),
+        ``angular_momentum``, and where present ``work_torques``, ``work_drive``,
+        ``work_damping``, ``drive_torque``; ``stats`` from the integrator plus
+        ``energy_drift`` and ``build_s``.  A failed run returns what it computed, with
+        ``status`` saying when and why.
+    """
+    wall0 = time.perf_counter()
+    try:
+        duration = float(duration)
+    except (TypeError, ValueError):
+        raise ValueError(f"duration must be a finite number > 0 (s), got {duration!r}") from None
+    if not math.isfinite(duration) or duration <= 0:
+        raise ValueError(f"duration must be a finite number > 0 (s), got {duration!r}")
+    method = get_method(integrator)
+    model = AMMModel(chain, basis, modes, stiffening=stiffening, gravity=gravity,
+                     joint_damping=joint_damping, modal_damping=modal_damping, backend=backend)
+    problem = AMMProblem(model, torque=torque, prescribed=prescribed)
+    if amplitude is None:
+        amplitude = default_amplitude(chain)
+    q0, qd0 = model.initial_coordinates(theta1, rates, amplitude)
+    if problem.p_idx.size:
+        th, thd, _ = problem.drive(0.0)
+        q0[problem.p_idx], qd0[problem.p_idx] = th, thd
+    if dt_out is None:
+        dt_out = duration / 1000.0
+    if step is not None:
+        try:
+            step = float(step)
+        except (TypeError, ValueError):
+            raise ValueError(f"step must be a finite number > 0 (s), got {step!r}") from None
+        if not math.isfinite(step) or step <= 0:
+            raise ValueError(f"step must be a finite number > 0 (s), got {step!r}")
+    F = problem.f_idx
+    if integrator == "generalized-alpha":
+        h = _default_step(model, duration) if step is None else step
+        solver = method(problem, (0.0, duration), q0[F], qd0[F], h=h, rho_inf=rho_inf,
+                        dt_out=dt_out, max_wall_s=max_wall_s)
+    else:
+        solver = method(problem, (0.0, duration), q0[F], qd0[F], rtol=rtol, atol=atol,
+                        max_step=step, dt_out=dt_out, max_wall_s=max_wall_s)
+    build_s = time.perf_counter() - wall0
+    res = solver.run()
+    return _history(model, problem, res, amplitude, theta1, rates, build_s)
+
+
+def _history(model, problem, res, amplitude, theta1, rates, build_s):
+    nt = res.t.size
+    q = np.empty((nt, model.nq))
+    qd = np.empty((nt, model.nq))
+    for k in range(nt):
+        q[k], qd[k], _ = problem.full_state(res.t[k], res.q[k], res.qd[k])
+    energy = np.array([model.energy(q[k], qd[k]) for k in range(nt)])
+    tip = np.array([model.tip(q[k]) for k in range(nt)]).reshape(nt, 2)
+    ang = q[:, model.theta_index]
+    signals = {"eta": q[:, model.eta_index.ravel()],
+               "angular_momentum": np.array([model.angular_momentum(q[k], qd[k])
+                                             for k in range(nt)])}
+    if problem.naux:
+        for j, name in enumerate(AMMProblem.AUX):
+            signals[name] = res.aux[:, j]
+    if problem.p_idx.size:
+        signals["drive_torque"] = np.array([
+            problem.drive_torques(res.t[k], res.q[k], res.qd[k],
+                                  np.linalg.solve(*problem.mass_force(res.t[k], res.q[k],
+                                                                      res.qd[k])))
+            for k in range(nt)]).reshape(nt, -1)
+    settings = {**model.settings(), "integrator": res.stats.get("method"),
+                "amplitude": amplitude, "theta1": theta1,
+                "rates": None if rates is None else list(np.asarray(rates, float).ravel()),
+                "prescribed": [f is not None for f in problem.prescribed],
+                "torque": problem.torque is not None}
+    hist = TimeHistory(chain=model.chain, model="amm", settings=settings, t=res.t,
+                       joint_angles=ang, tip=tip, energy=energy, q=q, qd=qd, signals=signals,
+                       stats={**res.stats, "build_s": build_s}, status=res.status)
+    hist.stats["energy_drift"] = hist.energy_drift()
+    return hist

@@ -1,0 +1,244 @@
+"""The contract every time integrator of ``M(t, q) q'' = f(t, q, q')`` meets.
+
+A model hands an integrator a :class:`SecondOrderProblem`; the integrator returns an
+:class:`IntegrationResult` with the states sampled on a regular output grid, what it cost
+(steps, function evaluations, Newton iterations, wall time) and a status.  A run that fails
+(non-finite state, Newton failure, step size underflow, wall-time limit) does not raise: it
+stops, keeps the samples computed so far and says when and why in ``status`` -- the caller
+decides whether that is an error.  The layout follows ``scipy.integrate._ivp``: one module
+per method, each a subclass of :class:`Integrator` that implements :meth:`Integrator._start`,
+:meth:`Integrator._step` and :meth:`Integrator._sample`.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class NonFiniteError(ArithmeticError):
+    """A problem function returned a non-finite value (raised inside an integrator)."""
+
+
+class SecondOrderProblem:
+    """``M(t, q) q'' = f(t, q, q')`` with optional work-like integrals.
+
+    Subclasses implement :meth:`mass_force`; the other methods have defaults derived from it
+    that a model overrides where it can do better (a compiled acceleration, a cheaper
+    iteration matrix).
+
+    Attributes
+    ----------
+    nq : int
+        Number of generalized coordinates.
+    naux : int
+        Number of auxiliary integrals ``int g(t, q, q') dt`` (e.g. work of joint torques)
+        the integrator carries along; 0 by default.
+    """
+
+    nq: int = 0
+    naux: int = 0
+
+    def mass_force(self, t, q, qd):
+        """Return ``(M, f)``: the (nq, nq) mass matrix and the (nq,) force vector."""
+        raise NotImplementedError
+
+    def accel(self, t, q, qd):
+        """``q'' = M^-1 f``."""
+        M, f = self.mass_force(t, q, qd)
+        return np.linalg.solve(M, f)
+
+    def residual(self, t, q, qd, qdd):
+        """``r = M q'' - f``: zero on the solution."""
+        M, f = self.mass_force(t, q, qd)
+        return M @ qdd - f
+
+    def residual_jacobians(self, t, q, qd, qdd):
+        """``(dr/dq, dr/dq', M)`` at a state, by forward differences of :meth:`residual`.
+
+        Newton iterations only need an approximate iteration matrix, so one-sided
+        differences with steps ``sqrt(eps) * max(1, |x|)`` suffice.
+        """
+        r0 = self.residual(t, q, qd, qdd)
+        n = q.size
+        jq = np.empty((n, n))
+        jqd = np.empty((n, n))
+        sq = math.sqrt(np.finfo(float).eps)
+        for j in range(n):
+            d = sq * max(1.0, abs(q[j]))
+            qp = q.copy()
+            qp[j] += d
+            jq[:, j] = (self.residual(t, qp, qd, qdd) - r0) / d
+            d = sq * max(1.0, abs(qd[j]))
+            qdp = qd.copy()
+            qdp[j] += d
+            jqd[:, j] = (self.residual(t, q, qdp, qdd) - r0) / d
+        M, _ = self.mass_force(t, q, qd)
+        return jq, jqd, M
+
+    def aux_rates(self, t, q, qd):
+        """Rates of the auxiliary integrals, shape (naux,)."""
+        return np.zeros(0)
+
+
+@dataclass
+class IntegrationResult:
+    """Sampled solution of one run.
+
+    Attributes
+    ----------
+    t : ndarray (nt,)
+    q, qd : ndarray (nt, nq)
+    aux : ndarray (nt, naux)
+        The auxiliary integrals, zero at the start.
+    stats : dict
+        ``method``, ``steps`` (accepted), ``rejected``, ``nfev`` (problem evaluations by the
+        method itself), ``njev`` (iteration-matrix evaluations), ``newton_iterations``,
+        ``lu_decompositions``, ``wall_s`` and method settings.
+    status : str
+        ``"ok"`` or ``"stopped at t = ... s: why"``.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    aux: np.ndarray
+    stats: dict = field(default_factory=dict)
+    status: str = "ok"
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+def _positive(name, value):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0.0:
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return v
+
+
+class Integrator:
+    """Base class: integrate a :class:`SecondOrderProblem` over ``t_span``.
+
+    Parameters
+    ----------
+    problem : SecondOrderProblem
+    t_span : (t0, t_end)
+        t_end > t0 (s).
+    q0, qd0 : array (nq,)
+        Initial coordinates and rates.
+    dt_out : float, optional
+        Output interval (s); default: every step of a fixed-step method, 1/200 of the span
+        otherwise.  Fixed-step methods round it to a whole number of steps.
+    max_wall_s : float, optional
+        Stop (status says so) once the run has taken this long.
+
+    Notes
+    -----
+    Subclasses implement ``_start()`` (initial accelerations etc.), ``_step() -> str | None``
+    (advance ``self.t`` by one step; a message on failure) and ``_sample(t)`` (q, qd, aux
+    at an output time inside the last step).  They add their counters to ``self.stats``.
+    """
+
+    name = "base"
+
+    def __init__(self, problem: SecondOrderProblem, t_span, q0, qd0, *, dt_out=None,
+                 max_wall_s=None):
+        self.problem = problem
+        try:
+            t0, t_end = (float(v) for v in t_span)
+        except (TypeError, ValueError):
+            raise ValueError(f"t_span must be (t0, t_end), got {t_span!r}") from None
+        if not (math.isfinite(t0) and math.isfinite(t_end)) or t_end <= t0:
+            raise ValueError(f"t_span must be finite with t_end > t0, got {t_span!r}")
+        self.t0, self.t_end = t0, t_end
+        self.q0 = np.array(q0, dtype=float).ravel()
+        self.qd0 = np.array(qd0, dtype=float).ravel()
+        if self.q0.shape != (problem.nq,) or self.qd0.shape != (problem.nq,):
+            raise ValueError(f"q0 and qd0 must have the problem's nq = {problem.nq} entries, "
+                             f"got {self.q0.size} and {self.qd0.size}")
+        if not (np.all(np.isfinite(self.q0)) and np.all(np.isfinite(self.qd0))):
+            raise ValueError("q0 and qd0 must be finite")
+        self.dt_out = None if dt_out is None else _positive("dt_out (s)", dt_out)
+        self.max_wall_s = None if max_wall_s is None else _positive("max_wall_s", max_wall_s)
+        self.stats = {"method": self.name, "steps": 0, "rejected": 0, "nfev": 0, "njev": 0,
+                      "newton_iterations": 0, "lu_decompositions": 0}
+        self.t = t0
+
+    # -- to be provided by subclasses ---------------------------------------------------------
+    def _start(self):
+        raise NotImplementedError
+
+    def _step(self):
+        raise NotImplementedError
+
+    def _sample(self, t):
+        raise NotImplementedError
+
+    def _output_times(self):
+        dt = self.dt_out if self.dt_out is not None else (self.t_end - self.t0) / 200.0
+        k = max(1, int(math.ceil((self.t_end - self.t0) / dt - 1e-9)))
+        return self.t0 + (self.t_end - self.t0) * np.arange(k + 1) / k
+
+    # -- the driver ---------------------------------------------------------------------------
+    def run(self) -> IntegrationResult:
+        """Integrate to ``t_end`` or to the first failure; never raises for a failed run."""
+        wall0 = time.perf_counter()
+        t_out = self._output_times()
+        ts, qs, qds, auxs = [], [], [], []
+        status = "ok"
+        try:
+            self._start()
+            ts.append(self.t0)
+            qs.append(self.q0.copy())
+            qds.append(self.qd0.copy())
+            auxs.append(np.zeros(self.problem.naux))
+            k = 1
+            # half an output interval of slack absorbs round-off in the step times
+            slack = 1e-9 * (self.t_end - self.t0)
+            while k < t_out.size:
+                t_prev = self.t
+                msg = self._step()
+                if msg is not None:
+                    status = f"stopped at t = {t_prev:.9g} s: {msg}"
+                    break
+                while k < t_out.size and t_out[k] <= self.t + slack:
+                    q, qd, aux = self._sample(min(t_out[k], self.t))
+                    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+                        raise NonFiniteError("non-finite coordinates or rates")
+                    ts.append(t_out[k])
+                    qs.append(q)
+                    qds.append(qd)
+                    auxs.append(aux)
+                    k += 1
+                if self.max_wall_s is not None and time.perf_counter() - wall0 > self.max_wall_s:
+                    if k < t_out.size:
+                        status = (f"stopped at t = {self.t:.9g} s: wall-time limit "
+                                  f"max_wall_s = {self.max_wall_s:g} s reached")
+                    break
+        except NonFiniteError as exc:
+            status = f"stopped at t = {self.t:.9g} s: {exc}"
+        except np.linalg.LinAlgError as exc:
+            status = f"stopped at t = {self.t:.9g} s: linear algebra failed ({exc})"
+        self.stats["wall_s"] = time.perf_counter() - wall0
+        nq, na = self.problem.nq, self.problem.naux
+        return IntegrationResult(
+            t=np.asarray(ts, dtype=float),
+            q=np.asarray(qs, dtype=float).reshape(-1, nq),
+            qd=np.asarray(qds, dtype=float).reshape(-1, nq),
+            aux=np.asarray(auxs, dtype=float).reshape(len(ts), na),
+            stats=dict(self.stats), status=status)
+
+
+def finite_or_raise(x, what, t):
+    """``x`` unchanged if finite, else :class:`NonFiniteError` naming ``what`` and ``t``."""
+    if not np.all(np.isfinite(x)):
+        raise NonFiniteError(f"non-finite {what} at t = {t:.9g} s (singular mass matrix, "
+                             "overflow or a bad force function)")
+    return x
