@@ -1,0 +1,68 @@
+"""``flexchain linearize``: natural frequencies of a linearized model against the exact chain.
+
+One subcommand for every linearized model: ``--model`` picks an entry of :data:`MODELS`
+(``amm`` here; the Exudyn models add theirs), each a function ``(args, chain) -> ModalResult``.
+The truth column is the exact chain (:func:`truth.solve.natural_frequencies`, ``form="exact"``)
+with as many frequencies as the model has.
+"""
+from __future__ import annotations
+
+from linearize import amm
+from linearize.modal import ModalResult
+from scenarios.options import (add_chain_options, add_json_option, add_model_options,
+                               chain_from_args)
+from truth.chain import Chain
+from truth.solve import natural_frequencies
+
+
+def _amm(args, chain: Chain) -> ModalResult:
+    if args.elements is not None:
+        raise ValueError("--elements: the amm model has no elements; give --modes per link")
+    if args.modes < 1:
+        raise ValueError(f"--modes must be an integer >= 1, got {args.modes}")
+    try:
+        amm.parse_basis(args.basis, chain.n)
+    except ValueError as exc:
+        raise ValueError(f"--{exc}") from None
+    return amm.linearize(chain, basis=args.basis, n_modes=args.modes)
+
+
+#: ``--model`` name -> builder ``(args, chain) -> ModalResult``.
+MODELS = {"amm": _amm}
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "linearize", help="frequencies of a linearized model vs the exact chain",
+        description=__doc__.splitlines()[0])
+    add_chain_options(p)
+    add_model_options(p, models=tuple(MODELS), default="amm")
+    add_json_option(p)
+    p.set_defaults(func=run)
+
+
+def _text(result: ModalResult, payload: dict) -> str:
+    ch = payload["chain"]
+    angles = ", ".join(f"{t:g}" for t in ch["theta_deg"]) or "-"
+    lines = [f"{result.model} linearization of a {ch['n']}-link {ch['ends']} chain, "
+             f"theta = [{angles}] deg, tip mass {ch['tip_mass']:g}",
+             "settings: " + "; ".join(f"{k} = {v}" for k, v in result.settings.items()),
+             f"zero modes: {result.zero_modes} (expected {result.expected_zero_modes}); "
+             f"cond(M) = {result.mass_condition:.3e}"]
+    if result.zero_modes != result.expected_zero_modes:
+        lines.append("WARNING: the number of zero modes differs from the chain's")
+    lines.append(f"{'k':>3}  {'model (rad/s)':>16}  {'truth (rad/s)':>16}  {'rel. error':>11}")
+    for k, (w, t, e) in enumerate(zip(payload["frequencies_rad_s"], payload["truth_rad_s"],
+                                      payload["relative_error"]), start=1):
+        lines.append(f"{k:>3}  {w:>16.6f}  {t:>16.6f}  {e:>11.3e}")
+    return "\n".join(lines)
+
+
+def run(args):
+    """Build the chain, linearize it with ``args.model``, compare with the exact chain."""
+    chain = chain_from_args(args)
+    result = MODELS[args.model](args, chain)
+    truth = natural_frequencies(chain, count=max(1, len(result.frequencies)), form="exact")
+    payload = result.to_dict(truth.frequencies[:len(result.frequencies)])
+    payload["truth_zero_modes"] = truth.zero_modes
+    return payload, _text(result, payload)
