@@ -200,6 +200,21 @@ def test_fixed_free_mass_matrix_is_the_worst_conditioned_and_adds_spurious_modes
         assert np.all(table_values[1, col] / table_values[1, "exact"] < 1.04)
 
 
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_clamped_free_adds_one_spurious_frequency_per_pin(n):
+    # Clamped-free shapes tie a link's root slope to its joint angle (zero slope in the link
+    # frame): each pin, the ground one included, leaves one frequency that does not converge
+    # to the chain's (the paper's Test Results, its Ref. 10).
+    chain = _uniform(n, *([30.0] * (n - 1)))
+    truth = natural_frequencies(chain, 6 * n).frequencies
+    for N in (4, 6):
+        ratio = {f: linearize(chain, f, N).frequencies / truth[:N * n]
+                 for f in ("clamped-free", "mass-augmented")}
+        assert np.sum(ratio["clamped-free"] > 1.3) == n
+        assert np.all(np.sort(ratio["clamped-free"])[-n:] > 1.6)
+        assert np.all(ratio["mass-augmented"] < 1.05)
+
+
 # -- theta_2 = 90 deg -----------------------------------------------------------------------
 @pytest.mark.parametrize("chain", [
     _uniform(2, 90.0),
