@@ -33,7 +33,10 @@ def parse_link(text: str) -> Link:
     if missing:
         raise ValueError(f"--link: missing field(s) {', '.join(missing)} in {text!r} "
                          "(give L=..,rho=..,EI=..)")
-    return Link(fields["L"], fields["rho"], fields["EI"])
+    try:
+        return Link(fields["L"], fields["rho"], fields["EI"])
+    except ValueError as exc:
+        raise ValueError(f"--link {text!r}: {exc}") from None
 
 
 def parse_sweep(token: str) -> list[float]:
