@@ -310,14 +310,34 @@ def natural_frequencies(chain: Chain, elements: int = 16) -> FEResult:
                     zero_modes=nz, dofs=int(Ta.shape[1]))
 
 
-def richardson(values_coarse, values_fine, order: float = 4.0, ratio: float = 2.0):
-    """Richardson extrapolation of a quantity converging as h**order (h_fine = h_coarse/ratio).
+def richardson(levels, orders=(4.0,), ratio: float = 2.0) -> np.ndarray:
+    """Richardson extrapolation of FE frequencies on meshes refined by a constant ratio.
 
-    Returns ``(r**p f - c) / (r**p - 1)`` elementwise over the common leading entries.
+    Parameters
+    ----------
+    levels : sequence of array_like
+        The same quantities (e.g. the first k frequencies) on ``len(orders) + 1`` meshes,
+        coarse to fine, each with ``h`` divided by ``ratio``.
+    orders : sequence of float
+        The powers of h in the error expansion to eliminate, in turn (cubic Hermite
+        frequencies: 4, then 6).
+    ratio : float
+        Mesh refinement ratio (> 1).
+
+    Returns
+    -------
+    ndarray
+        The extrapolated values (the last entry of the Romberg table), over the leading
+        entries common to all levels.
     """
-    c, f = np.asarray(values_coarse, float), np.asarray(values_fine, float)
-    k = min(c.size, f.size)
-    rp = ratio ** order
-    if not math.isfinite(rp) or rp <= 1.0:
-        raise ValueError(f"ratio**order must exceed 1, got ratio={ratio!r}, order={order!r}")
-    return (rp * f[:k] - c[:k]) / (rp - 1.0)
+    if len(levels) != len(orders) + 1:
+        raise ValueError(f"levels must hold len(orders) + 1 = {len(orders) + 1} meshes, "
+                         f"got {len(levels)}")
+    if not (math.isfinite(ratio) and ratio > 1.0):
+        raise ValueError(f"ratio must be a finite number > 1, got {ratio!r}")
+    k = min(np.size(v) for v in levels)
+    table = [np.asarray(v, dtype=float)[:k] for v in levels]
+    for p in orders:
+        rp = ratio ** p
+        table = [(rp * f - c) / (rp - 1.0) for c, f in zip(table[:-1], table[1:])]
+    return table[0]
