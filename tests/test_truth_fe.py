@@ -91,11 +91,12 @@ def test_assembly_rigid_motions_and_mass(name):
     for direction in (np.array([1.0, 0.0]), np.array([0.3, -0.8])):
         q = np.zeros(s.M.shape[0])
         for i, phi in enumerate(chain.absolute_angles):
-            e, nrm = np.array([math.cos(phi), math.sin(phi)]), np.array([-math.sin(phi), math.cos(phi)])
+            e = np.array([math.cos(phi), math.sin(phi)])
+            nrm = np.array([-math.sin(phi), math.cos(phi)])
             o = s.offsets[i]
             q[o] = e @ direction
             q[o + 1:s.offsets[i + 1]:2] = nrm @ direction
-        assert np.abs(s.C[:, :] @ q)[: 2 * (chain.n - 1)].max() <= 1e-14  # joints stay joined
+        assert np.abs(s.C @ q)[: 2 * (chain.n - 1)].max() <= 1e-14  # joints stay joined
         assert q @ s.M @ q == pytest.approx(chain.total_mass * direction @ direction, rel=1e-13)
     assert np.all(np.linalg.eigvalsh(s.M) > 0.0)
 
@@ -193,16 +194,16 @@ def test_zero_mode_counts(name):
     assert np.allclose(np.sqrt(lam[~small]), res.frequencies, rtol=1e-7, atol=0)
 
 
-@pytest.mark.parametrize("n,theta,expected", [
+@pytest.mark.parametrize("n,theta,pinned_pinned", [
     (2, (0.0,), 1), (2, (1e-3,), 0), (3, (0.0, 0.0), 2), (3, (0.0, 60 * DEG), 1),
     (3, (60 * DEG, 0.0), 1), (4, (0.0, 0.0, 0.0), 3), (4, (30 * DEG, -30 * DEG, 50 * DEG), 2)])
-@pytest.mark.parametrize("ends,offset", [("pinned-pinned", 0), ("free-pinned", None)])
-def test_zero_modes_generic_and_collinear(n, theta, expected, ends, offset):
-    # Pinned-pinned: n - 2 generic, n - 1 when collinear; free-pinned: n at any angle.
-    chain = Chain.uniform(n, ends, theta=theta)
-    expected = expected if offset is not None else n
-    assert fe.natural_frequencies(chain, 4).zero_modes == expected
-    assert natural_frequencies(chain, count=1).zero_modes == expected
+def test_zero_modes_generic_and_collinear(n, theta, pinned_pinned):
+    # Pinned-pinned: n - 2 generic, n - 1 when collinear (the redundant axial constraint is
+    # deflated); free-pinned: n at any angle.
+    for ends, expected in (("pinned-pinned", pinned_pinned), ("free-pinned", n)):
+        chain = Chain.uniform(n, ends, theta=theta)
+        assert fe.natural_frequencies(chain, 4).zero_modes == expected, ends
+        assert natural_frequencies(chain, count=1).zero_modes == expected, ends
 
 
 # -- the truth asked for any count, and in sweeps -------------------------------------------
