@@ -101,12 +101,14 @@ class TruthSweep:
     theta: np.ndarray = field(repr=False)
 
     def to_dict(self) -> dict:
+        # a theta_2 sweep of a 2-link chain lists one angle per row, not a 1-element list
+        th = self.theta[:, 0] if self.theta.shape[1] == 1 else self.theta
         return {
             "form": self.form,
             "equation": self.equation,
             "chain": self.chains[0].to_dict() if self.chains else None,
-            "theta_rad": self.theta.tolist(),
-            "theta_deg": np.degrees(self.theta).tolist(),
+            "theta_rad": th.tolist(),
+            "theta_deg": np.degrees(th).tolist(),
             "zero_modes": self.zero_modes.tolist(),
             "frequencies_rad_s": self.frequencies.tolist(),
         }
