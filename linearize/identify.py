@@ -1,0 +1,377 @@
+"""Natural frequencies identified from time responses: windowed spectra, interpolated peaks.
+
+Method
+------
+1. Each signal channel is detrended (a least-squares line removed) and multiplied by a
+   window; the power spectra of all channels, each normalised by its own peak, are summed
+   into one detection spectrum (zero-padded FFT).  Candidate peaks are its local maxima that
+   stand out of the noise floor and of the window's side lobes.
+2. Each candidate is refined on the channel where it is strongest, by maximising the
+   magnitude of the continuous windowed Fourier transform (the DTFT, evaluated exactly at
+   any frequency) -- an interpolation exact for one sinusoid, so the error is set by
+   leakage from the other components and by noise, not by the bin width.
+3. Two windows give two estimates: the 4-term Blackman-Harris window (side lobes -92 dB)
+   and the Hann window (main lobe half as wide).  Where the nearest neighbouring peak is
+   farther than :data:`BH_MIN_SEPARATION` bins the Blackman-Harris estimate is reported,
+   otherwise the Hann estimate.  The uncertainty is twice their difference (each window's
+   leakage bias differs, so the difference measures the larger of the two biases) plus
+   three standard deviations of the noise (Cramer-Rao bound for a sinusoid in white noise,
+   with the window's noise-variance factor), plus a round-off floor.
+
+Peaks are matched to truth frequencies one-to-one by :func:`match_peaks`: the pairing
+that minimises the summed |log(peak/truth)|, pairs farther apart than ``rtol`` left
+unmatched (``scipy.optimize.linear_sum_assignment``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment, minimize_scalar
+from scipy.signal import get_window
+
+#: Windows: (scipy name, equivalent noise bandwidth in bins, main-lobe half width in bins,
+#: highest side lobe relative to the peak).
+WINDOWS = {
+    "hann": ("hann", 1.50, 2.0, 10 ** (-31.5 / 20)),
+    "blackmanharris": ("blackmanharris", 2.00, 4.0, 10 ** (-92.0 / 20)),
+}
+#: Separation (bins) from the nearest neighbour above which the Blackman-Harris estimate is used.
+BH_MIN_SEPARATION = 6.0
+#: Estimation passes: the first on the raw signal, then with the other tones subtracted.
+_PASSES = 3
+
+
+@dataclass(frozen=True)
+class Peak:
+    """One identified spectral peak.
+
+    Attributes
+    ----------
+    frequency : float
+        Estimated frequency (rad/s).
+    uncertainty : float
+        Estimated bound on the error of ``frequency`` (rad/s), see the module docstring.
+    amplitude : float
+        Amplitude of the sinusoid on ``channel`` (signal units).
+    channel : int
+        The channel the peak was refined on.
+    snr : float
+        Peak power over the noise floor (ratio, not dB).
+    window : str
+        Which window's estimate is reported.
+    """
+
+    frequency: float
+    uncertainty: float
+    amplitude: float
+    channel: int
+    snr: float
+    window: str
+
+    def to_dict(self) -> dict:
+        return {"frequency_rad_s": self.frequency, "uncertainty_rad_s": self.uncertainty,
+                "amplitude": self.amplitude, "channel": self.channel, "snr": self.snr,
+                "window": self.window}
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """A windowed amplitude spectrum of several channels (rad/s axis)."""
+
+    omega: np.ndarray       # (nf,) rad/s
+    amplitude: np.ndarray   # (nf, ns) single-sided amplitude spectrum
+    window: str
+    duration: float
+    dt: float
+
+    @property
+    def bin_width(self) -> float:
+        """Frequency resolution 2 pi / T (rad/s)."""
+        return 2 * np.pi / self.duration
+
+
+def _check_signals(t, signals):
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(signals, dtype=float)
+    if x.ndim == 1:
+        x = x[:, None]
+    if t.ndim != 1 or t.size < 16:
+        raise ValueError(f"t must be a 1-d array of at least 16 samples, got shape {t.shape}")
+    if x.shape[0] != t.size:
+        raise ValueError(f"signals must have one row per time sample ({t.size}), got {x.shape[0]}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
+        raise ValueError("t and signals must be finite (the run may have failed: check its status)")
+    dt = np.diff(t)
+    if np.any(dt <= 0) or np.max(np.abs(dt - dt.mean())) > 1e-6 * dt.mean():
+        raise ValueError("t must be uniformly spaced and increasing (resample the history first)")
+    return t, x, float(dt.mean())
+
+
+def _detrend(x):
+    n = x.shape[0]
+    s = np.linspace(-1.0, 1.0, n)
+    A = np.stack([np.ones(n), s], axis=1)
+    coef, *_ = np.linalg.lstsq(A, x, rcond=None)
+    return x - A @ coef
+
+
+def _window(name, n):
+    if name not in WINDOWS:
+        raise ValueError(f"window must be one of {tuple(WINDOWS)}, got {name!r}")
+    return get_window(WINDOWS[name][0], n, fftbins=False)
+
+
+def spectrum(t, signals, window: str = "hann", pad: int = 8) -> Spectrum:
+    """Windowed single-sided amplitude spectrum of each channel (a sinusoid of amplitude A
+    reads A at its peak)."""
+    t, x, dt = _check_signals(t, signals)
+    n = x.shape[0]
+    w = _window(window, n)
+    xw = _detrend(x) * w[:, None]
+    nfft = int(2 ** np.ceil(np.log2(n * max(pad, 1))))
+    X = np.fft.rfft(xw, nfft, axis=0)
+    amp = 2.0 * np.abs(X) / w.sum()
+    omega = 2 * np.pi * np.fft.rfftfreq(nfft, dt)
+    return Spectrum(omega=omega, amplitude=amp, window=window, duration=n * dt, dt=dt)
+
+
+def _refine(xw, wsum, dt, omega0, half_width):
+    """Maximise |DTFT(xw)|^2 within omega0 +- half_width; returns (omega, amplitude).
+
+    Newton's method on d|X|^2/d omega = 2 Re(X' conj X) (three O(n) sums a step), started
+    at the zero-padded FFT peak; a step that leaves the interval or goes downhill falls back
+    to a bounded scalar search.
+    """
+    k_dt = np.arange(xw.size) * dt
+
+    def parts(om):
+        e = np.exp(-1j * om * k_dt) * xw
+        return e.sum(), (-1j * k_dt) @ e, -(k_dt ** 2) @ e
+
+    lo, hi = omega0 - half_width, omega0 + half_width
+    om = omega0
+    X, X1, X2 = parts(om)
+    for _ in range(30):
+        g = 2.0 * np.real(X1 * np.conj(X))
+        h = 2.0 * np.real(X2 * np.conj(X) + X1 * np.conj(X1))
+        if not h < 0:
+            break
+        new = om - g / h
+        if not lo <= new <= hi:
+            break
+        Xn, X1n, X2n = parts(new)
+        if abs(Xn) < abs(X) * (1 - 1e-12):
+            break
+        done = abs(new - om) <= 1e-13 * max(abs(new), 1.0)
+        om, X, X1, X2 = new, Xn, X1n, X2n
+        if done:
+            return float(om), 2.0 * abs(X) / wsum
+    f = lambda w: -abs(parts(w)[0])  # noqa: E731
+    r = minimize_scalar(f, bounds=(lo, hi), method="bounded",
+                        options={"xatol": 1e-12 * max(omega0, 1.0), "maxiter": 200})
+    return float(r.x), 2.0 * (-r.fun) / wsum
+
+
+def _detection(spec, band):
+    """Per-channel peak-normalised power, its sum over channels, and the floor of the sum."""
+    P = spec.amplitude ** 2
+    P = P / np.maximum(P.max(axis=0, keepdims=True), 1e-300)
+    S = P.sum(axis=1)
+    floor = np.median(S[band]) if band.any() else 0.0
+    floor = max(floor, S.max() * WINDOWS["blackmanharris"][3] ** 2)
+    return P, S, floor
+
+
+def _local_maxima(S, om, band, threshold, existing, min_sep, max_count):
+    """Indices of local maxima of S above threshold, strongest first, at least ``min_sep``
+    (rad/s) from each other and from ``existing``."""
+    is_max = np.zeros(S.shape, bool)
+    is_max[1:-1] = (S[1:-1] > S[:-2]) & (S[1:-1] >= S[2:])
+    cand = np.nonzero(is_max & band & (S > threshold))[0]
+    cand = cand[np.argsort(S[cand])[::-1]]
+    kept = []
+    for c in cand:
+        if all(abs(om[c] - om[k]) > min_sep for k in list(existing) + kept):
+            kept.append(c)
+        if len(existing) + len(kept) >= max_count:
+            break
+    return kept
+
+
+def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
+               omega_max: float | None = None, min_snr: float = 100.0) -> list[Peak]:
+    """Identify the frequencies present in ``signals`` (see the module docstring).
+
+    Parameters
+    ----------
+    t : array (nt,)
+        Uniformly spaced times (s).
+    signals : array (nt,) or (nt, ns)
+        One or more channels (tip x and y, joint angles, modal coordinates...).
+    max_peaks : int
+        At most this many peaks, the strongest first, returned in ascending frequency.
+    omega_min, omega_max : float
+        Search band (rad/s); default (4 bins, Nyquist): below 4 bins lies what detrending
+        leaves of slow drifts and decays.
+    min_snr : float
+        Minimum peak power over the noise floor / side-lobe level for a detection.
+
+    Returns
+    -------
+    list of Peak, ascending in frequency.
+    """
+    t, x, dt = _check_signals(t, signals)
+    if max_peaks < 1:
+        raise ValueError(f"max_peaks must be >= 1, got {max_peaks}")
+    n, ns = x.shape
+    T = n * dt
+    bin_w = 2 * np.pi / T
+    nyq = np.pi / dt
+    omega_max = nyq if omega_max is None else min(float(omega_max), nyq)
+    xd = _detrend(x)
+    scale = np.max(np.abs(xd), axis=0)
+    scale[scale == 0] = 1.0
+    xd = xd / scale
+    # Detection on the Blackman-Harris spectrum: its side lobes stay below -92 dB, so weak
+    # modes beside strong ones are not mistaken for leakage.  Its main lobe spans +-4 bins,
+    # so peaks closer than that are then looked for on the Hann spectrum, whose side lobes
+    # (a local maximum each) are screened out by their known envelope.
+    spec = spectrum(t, xd, window="blackmanharris")
+    om = spec.omega
+    band = (om >= max(omega_min, 4.0 * bin_w)) & (om <= omega_max)  # skip the detrend residue
+    P, S, floor = _detection(spec, band)
+    kept = _local_maxima(S, om, band, min_snr * floor, [], 2.0 * bin_w, max_peaks)
+    if len(kept) < max_peaks:
+        hspec = spectrum(t, xd, window="hann")
+        Ph, Sh, floor_h = _detection(hspec, band)
+        env = np.zeros_like(Sh)
+        for k in kept:  # Hann side-lobe envelope of the peaks already found, in power
+            d = np.abs(om - om[k]) / bin_w
+            with np.errstate(divide="ignore"):
+                lobe = np.where(d > 2.0, 1.0 / (np.pi * d * np.abs(d * d - 1.0)), 1.0)
+            env += Sh[k] * lobe ** 2
+        extra = _local_maxima(np.where(Sh > 10.0 * env, Sh, 0.0), om, band, min_snr * floor_h,
+                              kept, 1.0 * bin_w, max_peaks)
+        kept = kept + [c for c in extra if c not in kept][:max_peaks - len(kept)]
+        P = np.maximum(P, Ph)
+    if not kept:
+        return []
+    kept = sorted(kept, key=lambda c: om[c])
+    centres = np.array([om[c] for c in kept])
+    chans = [int(np.argmax(P[c])) for c in kept]
+    snrs = [S[c] / max(floor, 1e-300) for c in kept]
+    K = len(kept)
+    sep = np.array([np.min(np.abs(np.delete(centres, j) - centres[j])) / bin_w if K > 1 else np.inf
+                    for j in range(K)])
+    half = np.where(np.isfinite(sep), np.minimum(0.75, 0.45 * sep), 0.75) * bin_w
+    use = ["blackmanharris" if s_ > BH_MIN_SEPARATION else "hann" for s_ in sep]
+    wins = {name: _window(name, n) for name in WINDOWS}
+    tt = np.arange(n) * dt
+    est = np.zeros((K, 2))                       # per peak: Hann and Blackman-Harris omega
+    amp = np.zeros(K)
+    omega_hat = centres.copy()
+    change = np.zeros(K)
+    resid = xd
+    B = coef = None
+    for sweep_ in range(_PASSES):
+        for j in range(K):
+            y = resid[:, chans[j]]
+            if B is not None:  # put back this peak's own tone: leakage of the others removed
+                y = y + B[:, [j, K + j]] @ coef[[j, K + j], chans[j]]
+            for m, (name, w) in enumerate(wins.items()):
+                om_m, a_m = _refine(y * w, w.sum(), dt, omega_hat[j], half[j])
+                est[j, m] = om_m
+                if name == use[j]:
+                    amp[j] = a_m
+            new = est[j, 0] if use[j] == "hann" else est[j, 1]
+            change[j] = abs(new - omega_hat[j]) if sweep_ else 0.0
+        omega_hat = np.where(np.array(use) == "hann", est[:, 0], est[:, 1])
+        # Joint least-squares amplitudes of every tone on every channel, for the next pass.
+        B = np.concatenate([np.cos(np.outer(tt, omega_hat)), np.sin(np.outer(tt, omega_hat))], axis=1)
+        coef, *_ = np.linalg.lstsq(B, xd, rcond=None)
+        resid = xd - B @ coef
+    peaks = []
+    for j in range(K):
+        # Cramer-Rao: var(omega) = 12 sigma^2 / (A^2 dt^2 n^3) for a sinusoid in white noise.
+        # White noise sigma^2 reads 4 sigma^2 ENBW / n in the windowed amplitude-squared
+        # spectrum, so sigma^2 / A^2 = n / (4 ENBW snr); windowing raises the variance by
+        # about 3 (taken as the factor).
+        sigma_rel2 = n / (4.0 * WINDOWS["blackmanharris"][1] * max(snrs[j], 1e-300))
+        crb = np.sqrt(3.0 * 12.0 * sigma_rel2 / (dt ** 2 * n ** 3))
+        unc = 2.0 * abs(est[j, 0] - est[j, 1]) + 2.0 * change[j] + 3.0 * crb + 1e-10 * omega_hat[j]
+        peaks.append(Peak(frequency=float(omega_hat[j]), uncertainty=float(unc),
+                          amplitude=float(amp[j] * scale[chans[j]]), channel=chans[j],
+                          snr=float(snrs[j]), window=use[j]))
+    return peaks
+
+
+@dataclass(frozen=True)
+class Match:
+    """Peaks paired with truth frequencies by :func:`match_peaks`.
+
+    ``peak[k]`` is the peak matched to ``truth[k]`` (None if unmatched); ``relative_error[k]``
+    is (peak - truth)/truth (NaN if unmatched).
+    """
+
+    truth: np.ndarray
+    peak: tuple
+    relative_error: np.ndarray
+    unmatched_peaks: tuple = field(default=())
+
+    def to_dict(self) -> dict:
+        return {"truth_rad_s": self.truth.tolist(),
+                "peaks_rad_s": [p.frequency if p else None for p in self.peak],
+                "uncertainty_rad_s": [p.uncertainty if p else None for p in self.peak],
+                "relative_error": [None if np.isnan(e) else float(e) for e in self.relative_error]}
+
+
+def match_peaks(peaks, truth, rtol: float = 0.05) -> Match:
+    """Pair peaks with truth frequencies one-to-one, minimising the summed |log ratio|;
+    a pair farther apart than ``rtol`` (relative) is not a match."""
+    truth = np.asarray(truth, dtype=float)
+    pf = np.array([p.frequency for p in peaks])
+    out = [None] * truth.size
+    err = np.full(truth.size, np.nan)
+    used = set()
+    if pf.size and truth.size:
+        cost = np.abs(np.log(pf[None, :] / truth[:, None]))
+        big = 1e6
+        c = np.where(cost <= np.log1p(rtol), cost, big)
+        r, col = linear_sum_assignment(c)
+        for i, j in zip(r, col):
+            if c[i, j] < big:
+                out[i] = peaks[j]
+                err[i] = (pf[j] - truth[i]) / truth[i]
+                used.add(j)
+    return Match(truth=truth, peak=tuple(out), relative_error=err,
+                 unmatched_peaks=tuple(p for j, p in enumerate(peaks) if j not in used))
+
+
+@dataclass(frozen=True)
+class ShortTimePeaks:
+    """Peaks of successive windows of a history: ``t_mid[w]`` and ``peaks[w]`` per window."""
+
+    t_mid: np.ndarray
+    t_start: np.ndarray
+    window_length: float
+    peaks: tuple
+
+
+def short_time_peaks(t, signals, window_length: float, hop: float | None = None,
+                     **kwargs) -> ShortTimePeaks:
+    """:func:`find_peaks` on successive windows of length ``window_length`` (s), ``hop`` apart
+    (default half a window)."""
+    t, x, dt = _check_signals(t, signals)
+    T = t[-1] - t[0]
+    if not (window_length > 0 and window_length <= T + dt):
+        raise ValueError(f"window_length must be in (0, {T:g}] s, got {window_length!r}")
+    hop = 0.5 * window_length if hop is None else float(hop)
+    if hop <= 0:
+        raise ValueError(f"hop must be > 0 s, got {hop!r}")
+    m = int(round(window_length / dt))
+    step = max(int(round(hop / dt)), 1)
+    starts = np.arange(0, x.shape[0] - m + 1, step)
+    peaks = tuple(find_peaks(t[s:s + m], x[s:s + m], **kwargs) for s in starts)
+    return ShortTimePeaks(t_mid=t[starts] + 0.5 * m * dt, t_start=t[starts], window_length=m * dt,
+                          peaks=peaks)
