@@ -53,7 +53,8 @@ def find_roots(count, refine, upper, nb: int, K: int):
         raise RuntimeError("find_roots: no frequency with enough roots below it")
     lo = np.zeros((nb, K))
     c_lo = np.zeros((nb, K), dtype=np.int64)
-    c_hi = np.full((nb, K), K, dtype=np.int64)
+    # The true count at hi (it may exceed K): a bracket is isolating only if it holds one root.
+    c_hi = np.repeat(np.asarray(c, dtype=np.int64)[:, None], K, axis=1)
     done = np.zeros((nb, K), bool)
 
     # Bisection on the count, sharing every evaluation among the roots of its problem.
@@ -96,11 +97,11 @@ def find_roots(count, refine, upper, nb: int, K: int):
     bi, ki = np.nonzero(isolated)
     a, b = lo[bi, ki], hi[bi, ki]
     fa, fb = refine(bi, a), refine(bi, b)
+    # A zero of refine at a bracket end is not trusted: the ends are dyadic fractions of
+    # ``upper`` and can sit exactly on a link's pole, where the product form evaluates to 0.
+    # Such brackets, like those without a sign change, are finished on the count.
     ok = np.sign(fa) * np.sign(fb) < 0
-    exact0 = (fa == 0) | (fb == 0)
-    roots[bi[fa == 0], ki[fa == 0]] = a[fa == 0]
-    roots[bi[fb == 0], ki[fb == 0]] = b[fb == 0]
-    sel = ok & ~exact0
+    sel = ok
     bi2, ki2 = bi[sel], ki[sel]
     a, b, fa, fb = a[sel], b[sel], fa[sel], fb[sel]
     act = np.ones(a.shape, bool)
@@ -124,7 +125,7 @@ def find_roots(count, refine, upper, nb: int, K: int):
         act[t[conv]] = False
     roots[bi2, ki2] = b
     # Brackets where the function showed no sign change: finish by bisection on the count.
-    nosign = ~ok & ~exact0
+    nosign = ~ok
     if nosign.any():
         bi3, ki3 = bi[nosign], ki[nosign]
         a, b = lo[bi3, ki3], hi[bi3, ki3]

@@ -151,7 +151,10 @@ def _solve_group(chains, count, max_freq, form):
 
     def upper(k):
         # count >= J0 - dz >= sum(x_i/pi - 1) - dz, so this w surely holds k+1 roots below.
-        return np.full(nb, (np.pi * (k + 1 + op.dz + n) / csum) ** 2)
+        # The factor sqrt(2) keeps the bisection points (dyadic fractions of this bound) off
+        # the links' poles (k pi / (cbeta L))^2, where the count is not computable: for links
+        # of commensurate lengths a bound that is a rational multiple of pi^2 lands on them.
+        return np.full(nb, np.sqrt(2.0) * (np.pi * (k + 1 + op.dz + n) / csum) ** 2)
 
     if max_freq is not None:
         ks = op.count(np.arange(nb), np.full(nb, max_freq))
