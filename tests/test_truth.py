@@ -314,3 +314,43 @@ def test_paper_sweep_three_links():
 def test_bad_input_names_the_parameter(make, match):
     with pytest.raises(ValueError, match=match):
         make()
+
+
+def test_every_count_returns_the_lowest_roots():
+    """Regression (found by the FE check): asking for fewer roots must give the same lowest
+    roots -- the count at the initial upper bound may exceed the request."""
+    full = natural_frequencies(uniform(2, "pinned-free", 0.0), 12).frequencies
+    for K in range(1, 12):
+        np.testing.assert_allclose(natural_frequencies(uniform(2, "pinned-free", 0.0), K).frequencies,
+                                   full[:K], rtol=1e-13)
+
+
+def test_random_chains_self_consistent_and_bracketed_by_the_count():
+    rng = np.random.default_rng(11)
+    ends = ["pinned-free", "free-free", "pinned-pinned", "free-pinned"]
+    for _ in range(40):
+        n = int(rng.integers(1, 5))
+        links = tuple(Link(*rng.choice([1.0, 0.5, 2.0], 3)) if rng.random() < 0.5
+                      else Link(*rng.uniform(0.3, 2.0, 3)) for _ in range(n))
+        inb, outb = ends[int(rng.integers(4))].split("-")
+        th = tuple(rng.choice([0.0, 45.0, 90.0, rng.uniform(-180, 180)], n - 1) * DEG)
+        chain = Chain(links, inb, outb, th, tip_mass=float(rng.choice([0.0, 0.4])))
+        K = int(rng.integers(3, 12))
+        w = natural_frequencies(chain, K + 4).frequencies
+        np.testing.assert_allclose(natural_frequencies(chain, K).frequencies, w[:K], rtol=1e-12)
+        vals, mult = natural_frequencies(chain, K + 4).multiplicities(rtol=1e-9)
+        below = counts_at(chain, vals * (1 - 1e-10))
+        above = counts_at(chain, vals * (1 + 1e-10))
+        np.testing.assert_array_equal(above - below, mult)
+
+
+def test_commensurate_links_pole_landings():
+    """Regression: bisection points on a link pole (k pi)^2 must not corrupt the count."""
+    res = sweep(uniform(2, "free-free", 0.0), np.radians([0.0, 17.0, 45.0]), count=10)
+    for i, d in enumerate((0.0, 17.0, 45.0)):
+        np.testing.assert_allclose(res.frequencies[i],
+                                   natural_frequencies(uniform(2, "free-free", d), 10).frequencies,
+                                   rtol=1e-12)
+    assert abs(res.frequencies[1, 1] - 21.495) < 1e-3
+    c = counts_at(uniform(2, "pinned-pinned", 30.0), [np.pi ** 2, np.nextafter(np.pi, 4) ** 2])
+    assert c.tolist() == [0, 2]  # the double root pi^2 lies exactly at the poles

@@ -78,9 +78,17 @@ def member_functions(x):
 
 
 def pinned_pinned_count(x):
-    """Number of k >= 1 with k pi < x: the pinned-pinned frequencies below x = beta L."""
+    """Number of k >= 1 with k pi < x: the pinned-pinned frequencies below x = beta L.
+
+    Within round-off of a pole k pi the side is read from the sign of sin x, the same sin
+    that enters the stiffness functions, so that J0 and the sign count of D agree there.
+    """
     x = np.asarray(x, dtype=float)
-    return np.maximum(np.ceil(x / np.pi) - 1.0, 0.0).astype(np.int64)
+    k = np.rint(x / np.pi)
+    near = np.abs(x - k * np.pi) <= 64 * np.finfo(float).eps * np.maximum(x, 1.0)
+    above = np.sin(x) * np.where(k % 2 == 0, 1.0, -1.0) > 0   # sin(k pi + d) = (-1)^k sin d
+    j = np.where(near, np.where(above, k, k - 1), np.ceil(x / np.pi) - 1.0)
+    return np.maximum(j, 0.0).astype(np.int64)
 
 
 def _directions(chain: Chain):
