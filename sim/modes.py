@@ -1,0 +1,446 @@
+"""Assumed-mode families of one link and their modal integrals.
+
+Only the elastic modes of each family are built: in a chain the rigid rotation of a link is
+its joint angle.  Each family is a uniform Euler-Bernoulli beam on ``0 <= x <= L`` with
+
+=================  =====================  ======================  ==========================
+family             end x = 0              end x = L               frequency equation (x=bL)
+=================  =====================  ======================  ==========================
+clamped-free       w = w' = 0             w'' = w''' = 0          1 + cos x cosh x = 0
+pinned-free        w = w'' = 0            w'' = w''' = 0          tan x = tanh x
+mass-augmented     w = w'' = 0            w'' = 0, point mass m   PF(x) + 2 mu x PP(x) = 0
+free-free          w'' = w''' = 0         w'' = w''' = 0          cos x cosh x = 1
+=================  =====================  ======================  ==========================
+
+with ``mu = m / (rho L)``, ``PF = sin x cosh x - cos x sinh x`` and ``PP = sin x sinh x``
+(``truth.expressions``; at the mass ``EI w''' = -m omega^2 w``).
+
+Roots
+-----
+Each frequency function is divided by ``cosh x`` (bounded, no overflow) and each root is
+bracketed in an interval that provably holds exactly one root, then refined by Brent's method
+to ``4 eps`` relative:
+
+* clamped-free, ``cos x + sech x``: root j in ``[(j-1) pi, j pi]``.  The function is
+  decreasing on ``(0, pi)``; for ``j >= 2`` a root needs ``|cos x| <= sech pi < 0.087``, where
+  ``|sin x| > 0.99`` dominates ``|d sech/dx| <= 1/2``, so the function is monotone there.
+* pinned-free and mass-augmented, ``tan x = tanh x / (1 + 2 mu x tanh x) =: g(x)``: root j in
+  ``(j pi, (j + 1/2) pi)``.  ``0 < g <= 1`` and ``g' <= sech^2 x < 1 <= sec^2 x`` for ``x > 0``,
+  so ``tan x - g`` increases strictly on each branch of tan, is negative on the branch's
+  left half and has no root in ``(0, pi/2)``.
+* free-free, ``cos x - sech x``: root j in ``[j pi, (j+1) pi]``, the same argument as
+  clamped-free; on ``(0, pi]`` ``cos x cosh x`` decreases from 1 (its derivative is ``-PF < 0``)
+  so the two zero roots (rigid modes) are the only ones below ``pi``.
+
+The end values of every bracket have opposite, provably non-zero signs, so none is skipped.
+
+Shapes
+------
+Every shape is written in the basis ``{cos xi, sin xi, exp(-xi), exp(-(lam - xi))}``,
+``xi = beta x``: every basis function and every coefficient is O(1), so value and three
+derivatives are accurate to round-off for any mode number (the textbook cosh/sinh forms
+lose all digits once ``beta L > ~20``).  Shapes are mass-normalised with the augmentation mass
+included, ``int rho phi_i phi_j dx + m phi_i(L) phi_j(L) = delta_ij``, so that
+``int EI phi_i'' phi_j'' dx = omega_j^2 delta_ij``, and signed so that ``phi_j(L) > 0``.
+
+Modal integrals
+---------------
+:func:`modal_integrals` integrates by Gauss-Legendre quadrature with enough points to be exact
+to round-off for the highest mode (the products oscillate like ``cos 2 beta_N x`` and carry
+boundary layers ``exp(-2 beta_N x)``).  A link in a chain is attached at its material root
+``x = 0``: the integrals are of the joint-relative shapes ``psi_j = phi_j - phi_j(0)``, which
+differ from ``phi_j`` only for the free-free family (the other families vanish at x = 0);
+the rigid rotation of the link about its joint supplies the rest of the span.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from truth.chain import Link
+from truth.expressions import PF, PP, sech
+
+FAMILIES = ("clamped-free", "pinned-free", "mass-augmented", "free-free")
+
+# Brent's method tolerance: the smallest scipy allows, i.e. round-off of beta L.
+_RTOL = 4.0 * np.finfo(float).eps
+
+
+def _check_family(family) -> str:
+    if family not in FAMILIES:
+        raise ValueError(f"family must be one of {', '.join(FAMILIES)}; got {family!r}")
+    return family
+
+
+def _check_n_modes(n_modes) -> int:
+    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
+        raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
+    return int(n_modes)
+
+
+def _check_tip_mass(family: str, tip_mass) -> float:
+    try:
+        m = float(tip_mass)
+    except (TypeError, ValueError):
+        raise ValueError(f"tip_mass must be a finite number >= 0, got {tip_mass!r}") from None
+    if not math.isfinite(m) or m < 0.0:
+        raise ValueError(f"tip_mass must be a finite number >= 0, got {tip_mass!r}")
+    if m > 0.0 and family != "mass-augmented":
+        raise ValueError(f"tip_mass must be 0 for the {family} family (only mass-augmented "
+                         f"modes carry a tip mass), got {tip_mass!r}")
+    return m
+
+
+def frequency_function(family: str, x, mass_ratio: float = 0.0):
+    """The family's frequency equation at ``x = beta L``, divided by ``cosh x``.
+
+    Parameters
+    ----------
+    family : str
+        One of :data:`FAMILIES`.
+    x : array_like
+        beta L >= 0.
+    mass_ratio : float
+        ``mu = m / (rho L)`` of the tip mass (mass-augmented; 0 gives pinned-free).
+
+    Returns
+    -------
+    ndarray
+        Bounded for all x; zero exactly at the family's frequencies (and at x = 0 for the
+        families with rigid modes).
+    """
+    _check_family(family)
+    x = np.asarray(x, dtype=float)
+    if family == "clamped-free":
+        return np.cos(x) + sech(x)
+    if family == "free-free":
+        return np.cos(x) - sech(x)
+    return PF(x, scaled=True) + 2.0 * mass_ratio * x * PP(x, scaled=True)
+
+
+def _bracket(family: str, j: int) -> tuple[float, float]:
+    """The interval holding exactly the j-th (1-based) elastic root; see the module docstring."""
+    if family == "clamped-free":
+        return (j - 1) * math.pi, j * math.pi
+    if family == "free-free":
+        return j * math.pi, (j + 1) * math.pi
+    return j * math.pi, (j + 0.5) * math.pi
+
+
+def family_roots(family: str, n_modes: int, mass_ratio: float = 0.0) -> np.ndarray:
+    """The first ``n_modes`` elastic roots beta_j L of a family, ascending, to round-off.
+
+    Parameters
+    ----------
+    family : str
+        One of :data:`FAMILIES`.
+    n_modes : int
+        How many (>= 1).
+    mass_ratio : float
+        ``mu = m / (rho L)``, the tip mass over the link mass (mass-augmented only).
+    """
+    _check_family(family)
+    n_modes = _check_n_modes(n_modes)
+    if mass_ratio < 0.0 or not math.isfinite(mass_ratio):
+        raise ValueError(f"mass_ratio must be a finite number >= 0, got {mass_ratio!r}")
+
+    def f(x):
+        return float(frequency_function(family, x, mass_ratio))
+
+    lam = np.empty(n_modes)
+    for j in range(1, n_modes + 1):
+        a, b = _bracket(family, j)
+        # Clamped-free j = 1 starts at x = 0 where f = 2; every other end value is nonzero.
+        lam[j - 1] = brentq(f, a, b, xtol=1e-300, rtol=_RTOL, maxiter=200)
+    return lam
+
+
+def _coefficients(family: str, lam: np.ndarray) -> np.ndarray:
+    """Coefficients (N, 4) of each shape on {cos xi, sin xi, exp(-xi), exp(-(lam - xi))}.
+
+    Closed forms of the textbook shapes with cosh/sinh rewritten through E = exp(-lam):
+    ``2 sinh lam = e^lam (1 - E^2)`` and so on, so that no coefficient grows with lam.
+    """
+    E = np.exp(-lam)
+    s, c = np.sin(lam), np.cos(lam)
+    out = np.zeros((lam.size, 4))
+    if family == "clamped-free":
+        # cosh xi - cos xi - sigma (sinh xi - sin xi), sigma = (cosh + cos)/(sinh + sin) at lam.
+        den = 1.0 - E * E + 2.0 * E * s
+        sigma = (1.0 + E * E + 2.0 * E * c) / den
+        out[:, 0], out[:, 1] = -1.0, sigma
+        out[:, 2] = 0.5 * (1.0 + sigma)
+        out[:, 3] = (s - c - E) / den
+    elif family == "free-free":
+        # cosh xi + cos xi - sigma (sinh xi + sin xi), sigma = (cosh - cos)/(sinh - sin) at lam.
+        den = 1.0 - E * E - 2.0 * E * s
+        sigma = (1.0 + E * E - 2.0 * E * c) / den
+        out[:, 0], out[:, 1] = 1.0, -sigma
+        out[:, 2] = 0.5 * (1.0 + sigma)
+        out[:, 3] = (c - s - E) / den
+    else:
+        # pinned at 0 and w''(L) = 0: sin xi + sin(lam) sinh(xi) / sinh(lam).
+        d = s / (1.0 - E * E)
+        out[:, 1] = 1.0
+        out[:, 2] = -d * E
+        out[:, 3] = d
+    return out
+
+
+def _basis(lam: np.ndarray, s: np.ndarray, derivative: int) -> tuple[np.ndarray, ...]:
+    """d-th xi-derivative of the four basis functions at ``xi = lam s``, each (len(s), N)."""
+    X = s[:, None] * lam[None, :]
+    cs, sn = np.cos(X), np.sin(X)
+    e1 = np.exp(-X)
+    e2 = np.exp(-(lam[None, :] - X))
+    # d/dxi rotates (cos, sin) -> (-sin, cos); exp(-xi) flips sign; exp(-(lam - xi)) is fixed.
+    rot = ((cs, sn), (-sn, cs), (-cs, -sn), (sn, -cs))[derivative]
+    return rot[0], rot[1], (-1.0) ** derivative * e1, e2
+
+
+def _shapes(lam: np.ndarray, coef: np.ndarray, s: np.ndarray, derivative: int) -> np.ndarray:
+    """sum_k coef_jk basis_k^(d)(lam_j s), times lam_j^d: the d-th derivative in s."""
+    parts = _basis(lam, s, derivative)
+    out = sum(coef[None, :, k] * parts[k] for k in range(4))
+    return out * lam[None, :] ** derivative
+
+
+def gauss_legendre(length: float, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on ``[0, length]``."""
+    t, w = np.polynomial.legendre.leggauss(int(n_points))
+    return 0.5 * length * (t + 1.0), 0.5 * length * w
+
+
+def quadrature_points(lam_max: float) -> int:
+    """Gauss points that integrate products of shapes up to ``beta L = lam_max`` to round-off.
+
+    A product oscillates like ``cos(2 lam s)`` on ``s in [0, 1]`` and ``n`` points integrate
+    polynomials of degree ``2n - 1`` exactly.  Measured for every family at N = 10, 30, 60: the
+    modal integrals reach round-off once ``n > ~0.75 lam_max + 15``; ``lam_max + 40`` spares
+    about a quarter of the modes plus 25 points.
+    """
+    return int(math.ceil(lam_max)) + 40
+
+
+@dataclass(frozen=True)
+class LinkModes:
+    """The first N elastic modes of one link in one family.
+
+    Attributes
+    ----------
+    family : str
+        One of :data:`FAMILIES`.
+    link : Link
+    tip_mass : float
+        Augmentation point mass at x = L (0 unless mass-augmented).
+    lam : ndarray (N,)
+        beta_j L, ascending.
+    omega : ndarray (N,)
+        The family's own natural frequencies (rad/s), ``lam^2 sqrt(EI / (rho L^4))``.
+    coef : ndarray (N, 4)
+        Mass-normalised coefficients on ``{cos xi, sin xi, exp(-xi), exp(-(lam - xi))}``.
+    """
+
+    family: str
+    link: Link
+    tip_mass: float
+    lam: np.ndarray
+    omega: np.ndarray
+    coef: np.ndarray
+
+    @property
+    def n_modes(self) -> int:
+        return int(self.lam.size)
+
+    @property
+    def beta(self) -> np.ndarray:
+        """Wavenumbers beta_j = lam_j / L (1/m)."""
+        return self.lam / self.link.length
+
+    def eval(self, x, derivative: int = 0) -> np.ndarray:
+        """Shapes or their x-derivatives at points ``x`` (m, 0 <= x <= L).
+
+        Parameters
+        ----------
+        x : array_like
+            Points along the link.
+        derivative : int
+            0..3.
+
+        Returns
+        -------
+        ndarray (len(x), N)
+            ``phi_j^(derivative)(x_k)``.
+        """
+        if isinstance(derivative, bool) or derivative not in (0, 1, 2, 3):
+            raise ValueError(f"derivative must be 0, 1, 2 or 3, got {derivative!r}")
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        L = self.link.length
+        if x.ndim != 1 or not np.all(np.isfinite(x)) or np.any(x < -1e-12 * L) or \
+                np.any(x > L * (1 + 1e-12)):
+            raise ValueError(f"x must be a 1-d array of points in [0, L] = [0, {L}]")
+        s = np.clip(x / L, 0.0, 1.0)
+        return _shapes(self.lam, self.coef, s, derivative) / L ** derivative
+
+
+def link_modes(family: str, link: Link, n_modes: int, tip_mass: float = 0.0) -> LinkModes:
+    """The first ``n_modes`` elastic, mass-normalised modes of ``link`` in ``family``.
+
+    Parameters
+    ----------
+    family : str
+        One of :data:`FAMILIES`.
+    link : Link
+    n_modes : int
+        N >= 1.
+    tip_mass : float
+        The augmentation point mass at x = L (mass-augmented only; 0 makes the family
+        pinned-free).
+
+    Returns
+    -------
+    LinkModes
+
+    Raises
+    ------
+    ValueError
+        For an unknown family, ``n_modes < 1``, a negative tip mass or a tip mass on a family
+        other than mass-augmented.
+    """
+    family = _check_family(family)
+    n_modes = _check_n_modes(n_modes)
+    if not isinstance(link, Link):
+        raise ValueError(f"link must be a Link, got {type(link).__name__}")
+    tip_mass = _check_tip_mass(family, tip_mass)
+    lam = family_roots(family, n_modes, tip_mass / link.mass)
+    coef = _coefficients(family, lam)
+    s, w = gauss_legendre(1.0, quadrature_points(lam[-1]))
+    phi = _shapes(lam, coef, s, 0)
+    phi_tip = _shapes(lam, coef, np.ones(1), 0)[0]
+    norm2 = link.mass * (w @ phi ** 2) + tip_mass * phi_tip ** 2
+    coef = coef * (np.sign(phi_tip) / np.sqrt(norm2))[:, None]
+    omega = lam ** 2 * math.sqrt(link.EI / (link.rho * link.length ** 4))
+    return LinkModes(family=family, link=link, tip_mass=tip_mass, lam=lam, omega=omega,
+                     coef=coef)
+
+
+def joint_shapes(modes: LinkModes, x, derivative: int = 0) -> np.ndarray:
+    """Shapes relative to the link's joint, ``psi_j = phi_j - phi_j(0)``, or their derivatives.
+
+    A chain attaches each link's material root to its joint (``w(0) = 0`` in the link's
+    frame); only free-free shapes have ``phi_j(0) != 0``, and removing that rigid offset keeps
+    the span admissible (the joint rotation supplies the rigid rotation).  The other families
+    vanish at x = 0 up to round-off, which the subtraction makes exact.
+    """
+    out = modes.eval(x, derivative)
+    if derivative == 0:
+        out = out - modes.eval(np.zeros(1), 0)
+    return out
+
+
+@dataclass(frozen=True)
+class ModalIntegrals:
+    """Integrals of one link's joint-relative shapes ``psi_j`` (see :func:`joint_shapes`).
+
+    The augmentation mass of a mass-augmented family is *not* included: in a chain the
+    outboard mass is represented by the outboard links themselves.  For every family but
+    free-free, ``psi_j = phi_j``, so ``m + tip_mass * outer(tip, tip)`` is the identity and
+    ``k = diag(omega^2)``.
+
+    Attributes
+    ----------
+    modes : LinkModes
+    mass, first_moment, inertia : float
+        Rigid properties about the joint: ``rho L``, ``rho L^2 / 2``, ``rho L^3 / 3``.
+    root : ndarray (N,)
+        ``phi_j(0)``, the offset removed (zero unless free-free).
+    alpha : ndarray (N,)
+        ``int rho psi_j dx`` (linear momentum coefficients, paper eq 42).
+    h : ndarray (N,)
+        ``int rho x psi_j dx`` (angular momentum coefficients, eq 43).
+    m : ndarray (N, N)
+        ``int rho psi_i psi_j dx`` (modal mass, eq 44).
+    k : ndarray (N, N)
+        ``int EI psi_i'' psi_j'' dx`` (modal stiffness, eq 46).
+    tip, tip_slope : ndarray (N,)
+        ``psi_j(L)`` and ``psi_j'(L)``.
+    slope_mass : ndarray (N, N)
+        ``int rho psi_i' psi_j' dx``.
+    shortening_tip : ndarray (N, N)
+        ``S_ij = int psi_i' psi_j' dx``: the foreshortening of the tip is
+        ``-eta' S eta / 2`` (second order in the deflection).
+    shortening_mass : ndarray (N, N)
+        ``int rho (L - x) psi_i' psi_j' dx = int rho S_ij(x) dx`` with
+        ``S_ij(x) = int_0^x psi_i' psi_j'``: the foreshortening's linear momentum.
+    shortening_moment : ndarray (N, N)
+        ``int rho (L^2 - x^2)/2 psi_i' psi_j' dx = int rho x S_ij(x) dx``; it is also the
+        geometric stiffness of a link spinning about its joint at unit rate (axial force
+        ``int_x^L rho xi dxi``).
+    x, weights : ndarray (Q,)
+        The Gauss-Legendre rule used (m), for further integrals of the same accuracy.
+    """
+
+    modes: LinkModes
+    mass: float
+    first_moment: float
+    inertia: float
+    root: np.ndarray
+    alpha: np.ndarray
+    h: np.ndarray
+    m: np.ndarray
+    k: np.ndarray
+    tip: np.ndarray
+    tip_slope: np.ndarray
+    slope_mass: np.ndarray
+    shortening_tip: np.ndarray
+    shortening_mass: np.ndarray
+    shortening_moment: np.ndarray
+    x: np.ndarray
+    weights: np.ndarray
+
+
+def modal_integrals(modes: LinkModes, n_points: int | None = None) -> ModalIntegrals:
+    """Modal integrals of ``modes`` by Gauss-Legendre quadrature.
+
+    Parameters
+    ----------
+    modes : LinkModes
+    n_points : int, optional
+        Gauss points; default :func:`quadrature_points` of the highest mode, which is
+        exact to round-off.
+
+    Returns
+    -------
+    ModalIntegrals
+    """
+    if not isinstance(modes, LinkModes):
+        raise ValueError(f"modes must be a LinkModes, got {type(modes).__name__}")
+    if n_points is None:
+        n_points = quadrature_points(modes.lam[-1])
+    elif isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)) or n_points < 2:
+        raise ValueError(f"n_points must be an integer >= 2, got {n_points!r}")
+    lk = modes.link
+    L, rho = lk.length, lk.rho
+    x, w = gauss_legendre(L, n_points)
+    psi = joint_shapes(modes, x, 0)
+    d1 = joint_shapes(modes, x, 1)
+    d2 = joint_shapes(modes, x, 2)
+    ends = np.array([L])
+
+    def gram(a, b, weight):
+        return (a * (w * weight)[:, None]).T @ b
+
+    one = np.ones_like(x)
+    return ModalIntegrals(
+        modes=modes, mass=rho * L, first_moment=rho * L ** 2 / 2.0, inertia=rho * L ** 3 / 3.0,
+        root=modes.eval(np.zeros(1), 0)[0],
+        alpha=rho * (w @ psi), h=rho * ((w * x) @ psi),
+        m=gram(psi, psi, rho * one), k=gram(d2, d2, lk.EI * one),
+        tip=joint_shapes(modes, ends, 0)[0], tip_slope=joint_shapes(modes, ends, 1)[0],
+        slope_mass=gram(d1, d1, rho * one), shortening_tip=gram(d1, d1, one),
+        shortening_mass=gram(d1, d1, rho * (L - x)),
+        shortening_moment=gram(d1, d1, rho * (L ** 2 - x ** 2) / 2.0),
+        x=x, weights=w)
