@@ -1,8 +1,6 @@
 """The linearized assumed-modes model (linearize/amm.py) against the paper and the exact chain."""
-import csv
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,11 +8,11 @@ import pytest
 from linearize.amm import (chain_integrals, coordinate_offsets, link_bases, linearize,
                            mass_matrix, parse_basis, stiffness_matrix)
 from scenarios.cli import main
+from scenarios.paper_tables import COLUMNS as TABLE_COLUMNS, load_tables
 from sim.modes import FAMILIES, joint_shapes
 from truth.chain import Chain, Link
 from truth.solve import natural_frequencies
 
-TABLES = Path("/work/shared/reference/paper_tables.csv")
 RAD = math.radians
 
 
@@ -127,7 +125,7 @@ def test_mass_augmented_basis_carries_the_outboard_mass():
 
 
 # -- Tables 1 and 2 -------------------------------------------------------------------------
-COLUMNS = {"ff": "clamped-free", "pf": "pinned-free", "aug": "mass-augmented"}
+FAMILY_OF = {"ff": "clamped-free", "pf": "pinned-free", "aug": "mass-augmented"}
 # Entries whose computed value does not round to the printed one: (table, row, column) ->
 # printed minus the corrected value rounded (the paper's own digits).  Truth: Table 2 rows
 # 6, 7, 9, 10 printed 1e-4 low (NOTES).  Assumed modes: clamped-free entries and a few
@@ -142,11 +140,6 @@ DEVIATING = {
 }
 
 
-def _table_rows():
-    with TABLES.open() as f:
-        return list(csv.DictReader(line for line in f if not line.startswith("#")))
-
-
 @pytest.fixture(scope="module")
 def table_values():
     """Every column of both tables computed: {(table, column): frequencies}."""
@@ -154,7 +147,7 @@ def table_values():
     for table, deg in ((1, 0.0), (2, 90.0)):
         chain = _uniform(2, deg)
         out[table, "exact"] = natural_frequencies(chain, 10).frequencies
-        for key, fam in COLUMNS.items():
+        for key, fam in FAMILY_OF.items():
             for N in (3, 5):
                 res = linearize(chain, fam, N)
                 assert res.zero_modes == res.expected_zero_modes == 2
@@ -164,33 +157,39 @@ def table_values():
 
 def test_every_column_of_tables_1_and_2(table_values):
     seen = 0
-    for row in _table_rows():
-        t, r = int(row["table"]), int(row["row"])
-        for col in ("exact", "ff3", "pf3", "aug3", "ff5", "pf5", "aug5"):
-            if not row[col]:
-                continue
-            printed, got = float(row[col]), table_values[t, col][r - 1]
-            seen += 1
-            if (t, r, col) in DEVIATING:
-                assert abs(got - printed) > 5e-5                    # the list stays honest
-                assert abs(got - printed) <= 4.5e-5 * printed, (t, r, col, got, printed)
-            else:
-                assert abs(got - printed) <= 5.0001e-5, (t, r, col, got, printed)
+    for t, table in load_tables().items():
+        for col in TABLE_COLUMNS:
+            printed_col = table.column(col)
+            for r in range(1, printed_col.size + 1):
+                printed = printed_col[r - 1]
+                if np.isnan(printed):
+                    continue
+                got = table_values[t, col][r - 1]
+                seen += 1
+                _check_entry(t, r, col, got, printed)
     assert seen == 2 * (10 + 3 * 6 + 3 * 10)
 
 
+def _check_entry(t, r, col, got, printed):
+    if (t, r, col) in DEVIATING:
+        assert abs(got - printed) > 5e-5, (t, r, col)           # the list stays honest
+        assert abs(got - printed) <= 4.5e-5 * printed, (t, r, col, got, printed)
+    else:
+        assert abs(got - printed) <= 5.0001e-5, (t, r, col, got, printed)
+
+
 def test_table_2_truth_rows_printed_low_match_the_mass_augmented_column(table_values):
-    rows = {int(r["row"]): r for r in _table_rows() if r["table"] == "2"}
+    table = load_tables()[2]
     for r in (6, 7, 9, 10):
         got = table_values[2, "exact"][r - 1]
-        assert 5e-5 < got - float(rows[r]["exact"]) < 1.5e-4
-        assert round(got, 4) == pytest.approx(float(rows[r]["aug5"]), abs=1e-9)
+        assert 5e-5 < got - table.column("exact")[r - 1] < 1.5e-4
+        assert round(got, 4) == pytest.approx(table.column("aug5")[r - 1], abs=1e-9)
 
 
 def test_fixed_free_mass_matrix_is_the_worst_conditioned_and_adds_spurious_modes(table_values):
     for deg in (0.0, 90.0):
         chain = _uniform(2, deg)
-        cond = {f: linearize(chain, f, 5).mass_condition for f in COLUMNS.values()}
+        cond = {f: linearize(chain, f, 5).mass_condition for f in FAMILY_OF.values()}
         assert cond["mass-augmented"] < cond["pinned-free"] < 2e3 < 5e5 < cond["clamped-free"]
     # Table 1, N = 5: the two highest clamped-free frequencies (one per pin) sit ~1.7x above
     # the truth's 9th and 10th; every other column stays within 4 % of it.

@@ -44,13 +44,13 @@ def register(subparsers) -> None:
 def _text(result: ModalResult, payload: dict) -> str:
     ch = payload["chain"]
     angles = ", ".join(f"{t:g}" for t in ch["theta_deg"]) or "-"
-    lines = [f"{result.model} linearization of a {ch['n']}-link {ch['ends']} chain, "
+    lines = [f"# {result.model} linearization of a {ch['n']}-link {ch['ends']} chain, "
              f"theta = [{angles}] deg, tip mass {ch['tip_mass']:g}",
-             "settings: " + "; ".join(f"{k} = {v}" for k, v in result.settings.items()),
-             f"zero modes: {result.zero_modes} (expected {result.expected_zero_modes}); "
+             "# settings: " + "; ".join(f"{k} = {v}" for k, v in result.settings.items()),
+             f"# zero modes: {result.zero_modes} (expected {result.expected_zero_modes}); "
              f"cond(M) = {result.mass_condition:.3e}"]
     if result.zero_modes != result.expected_zero_modes:
-        lines.append("WARNING: the number of zero modes differs from the chain's")
+        lines.append("# WARNING: the number of zero modes differs from the chain's")
     lines.append(f"{'k':>3}  {'model (rad/s)':>16}  {'truth (rad/s)':>16}  {'rel. error':>11}")
     for k, (w, t, e) in enumerate(zip(payload["frequencies_rad_s"], payload["truth_rad_s"],
                                       payload["relative_error"]), start=1):
