@@ -81,4 +81,6 @@ def test_demo_writes_plot_and_csv(tmp_path, capsys):
     d = json.loads(out)
     assert code == 0 and os.path.getsize(d["plot"]) > 10_000 and os.path.exists(d["csv"])
     t2 = [t for t in d["tables"] if t["table"] == 2][0]
-    assert abs(t2["exact"][5] - 104.2477) < 5e-5
+    assert abs(t2["computed"]["exact"][5] - 104.2477) < 5e-5
+    # the recommended modes are exact at 90 deg (mass-augmented = truth)
+    np.testing.assert_allclose(t2["computed"]["aug5"], t2["computed"]["exact"], rtol=1e-10)

@@ -1,4 +1,5 @@
-"""``flexchain demo``: the paper's truth columns, the frequencies against theta2, mode shapes."""
+"""``flexchain demo``: the paper's Tables 1 and 2 recomputed, the frequencies against theta2,
+mode shapes."""
 from __future__ import annotations
 
 import csv
@@ -6,6 +7,7 @@ import os
 
 import numpy as np
 
+from linearize import amm
 from scenarios.options import add_json_option
 from scenarios.paper_tables import load_tables
 from truth.chain import Chain
@@ -23,15 +25,44 @@ def register(sub):
     p.set_defaults(func=run)
 
 
-def truth_columns():
-    """Table 1 and 2 column 1: printed against the exact chain, per row."""
+#: The paper's assumed-mode columns: (basis, modes per link).
+AMM_COLUMNS = {"ff3": ("clamped-free", 3), "pf3": ("pinned-free", 3), "aug3": ("mass-augmented", 3),
+               "ff5": ("clamped-free", 5), "pf5": ("pinned-free", 5), "aug5": ("mass-augmented", 5)}
+
+
+def paper_columns():
+    """Every column of Tables 1 and 2: printed, and recomputed (exact chain; linearized AMM)."""
     out = []
     for num, tab in sorted(load_tables().items()):
         chain = Chain.uniform(2, "pinned-free", theta=np.radians(tab.theta2_deg))
-        exact = natural_frequencies(chain, count=len(tab.column("exact"))).frequencies
-        out.append({"table": num, "theta2_deg": tab.theta2_deg, "printed": tab.column("exact").tolist(),
-                    "exact": exact.tolist()})
+        rows = len(tab.column("exact"))
+        cols = {"exact": natural_frequencies(chain, count=rows).frequencies.tolist()}
+        for name, (basis, n) in AMM_COLUMNS.items():
+            cols[name] = amm.linearize(chain, basis=basis, n_modes=n).frequencies[:rows].tolist()
+        out.append({"table": num, "theta2_deg": tab.theta2_deg,
+                    "printed": {c: [None if np.isnan(v) else float(v) for v in tab.column(c)]
+                                for c in cols},
+                    "computed": cols})
     return out
+
+
+def _table_text(c):
+    names = list(c["computed"])
+    lines = [f"Table {c['table']} (theta2 = {c['theta2_deg']:g} deg): recomputed; "
+             "'*' marks a difference from the printed value beyond its last digit",
+             "row " + "".join(f"{n:>12s}" for n in names)]
+    for k in range(len(c["computed"]["exact"])):
+        cells = []
+        for n in names:
+            comp = c["computed"][n]
+            pr = c["printed"][n][k]
+            if pr is None or k >= len(comp):
+                cells.append(f"{'':>12s}")
+                continue
+            flag = "*" if abs(comp[k] - pr) > 5.0e-5 else " "
+            cells.append(f"{comp[k]:11.4f}{flag}")
+        lines.append(f"{k + 1:3d} " + "".join(cells))
+    return lines
 
 
 def _plot_sweep(path, degs, freqs):
@@ -86,15 +117,13 @@ def run(args):
     if args.points < 2:
         raise ValueError(f"--points must be >= 2, got {args.points}")
     os.makedirs(args.out, exist_ok=True)
-    cols = truth_columns()
-    lines = []
+    cols = paper_columns()
+    lines = ["exact = the exact chain (Wittrick-Williams); ff/pf/aug = clamped-free, pinned-free,",
+             "mass-augmented modes in the linearized assumed-modes model, N modes per link.",
+             "Table 2 exact rows 6, 7, 9, 10 are printed ~1e-4 low (NOTES.md); the paper's own",
+             "aug5 column shows them correctly rounded.", ""]
     for c in cols:
-        lines.append(f"Table {c['table']} (theta2 = {c['theta2_deg']:g} deg): exact chain vs printed")
-        lines.append(f"{'row':>4s} {'exact':>14s} {'printed':>10s} {'diff':>10s}")
-        for k, (e, p) in enumerate(zip(c["exact"], c["printed"]), start=1):
-            note = "  printed ~1e-4 low (NOTES)" if abs(e - p) > 6e-5 else ""
-            lines.append(f"{k:4d} {e:14.8f} {p:10.4f} {e - p:10.2e}{note}")
-        lines.append("")
+        lines += _table_text(c) + [""]
     degs = np.linspace(0.0, 180.0, args.points)
     base = Chain.uniform(2, "pinned-free", theta=0.0)
     res = sweep(base, np.radians(degs), count=10)
