@@ -101,12 +101,14 @@ class TruthSweep:
     theta: np.ndarray = field(repr=False)
 
     def to_dict(self) -> dict:
+        # a theta_2 sweep of a 2-link chain lists one angle per row, not a 1-element list
+        th = self.theta[:, 0] if self.theta.shape[1] == 1 else self.theta
         return {
             "form": self.form,
             "equation": self.equation,
             "chain": self.chains[0].to_dict() if self.chains else None,
-            "theta_rad": self.theta.tolist(),
-            "theta_deg": np.degrees(self.theta).tolist(),
+            "theta_rad": th.tolist(),
+            "theta_deg": np.degrees(th).tolist(),
             "zero_modes": self.zero_modes.tolist(),
             "frequencies_rad_s": self.frequencies.tolist(),
         }
@@ -149,7 +151,10 @@ def _solve_group(chains, count, max_freq, form):
 
     def upper(k):
         # count >= J0 - dz >= sum(x_i/pi - 1) - dz, so this w surely holds k+1 roots below.
-        return np.full(nb, (np.pi * (k + 1 + op.dz + n) / csum) ** 2)
+        # The factor sqrt(2) keeps the bisection points (dyadic fractions of this bound) off
+        # the links' poles (k pi / (cbeta L))^2, where the count is not computable: for links
+        # of commensurate lengths a bound that is a rational multiple of pi^2 lands on them.
+        return np.full(nb, np.sqrt(2.0) * (np.pi * (k + 1 + op.dz + n) / csum) ** 2)
 
     if max_freq is not None:
         ks = op.count(np.arange(nb), np.full(nb, max_freq))
