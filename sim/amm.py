@@ -33,142 +33,74 @@ from sim import amm_kernel as _k
 from sim.history import TimeHistory
 from sim.initial import default_amplitude, initial_state
 from sim.integrators import SecondOrderProblem, get_method
+from sim.modes import (LinkModes, coordinate_offsets, gauss_legendre, joint_shapes, link_bases,
+                       modal_integrals, quadrature_points)
 from truth.chain import Chain
 
-#: Mode families usable here: their shapes vanish at the inboard joint (w(0) = 0), as the
-#: kinematics require (link i's frame origin *is* the joint).
-BASES = ("clamped-free", "pinned-free", "mass-augmented")
 BACKENDS = ("numba", "numpy")
 
 
-def _gauss(a, b, n):
-    x, w = np.polynomial.legendre.leggauss(n)
-    return a + (b - a) * (x + 1.0) / 2.0, (b - a) * w / 2.0
-
-
-def _foreshortening_tensor(modes, x, n_sub):
+def _foreshortening_tensor(modes: LinkModes, x, n_sub: int) -> np.ndarray:
     """``G_jk(x) = int_0^x phi_j' phi_k'`` at each point of ``x`` -> (len(x), N, N)."""
-    out = np.empty((x.size, modes.lam.size, modes.lam.size))
-    for g, xg in enumerate(x):
-        xs, ws = _gauss(0.0, xg, n_sub)
-        d1 = modes.eval(xs, 1)
-        out[g] = (d1 * ws[:, None]).T @ d1
+    N = modes.n_modes
+    out = np.empty((np.size(x), N, N))
+    s, w = gauss_legendre(1.0, n_sub)
+    for g, xg in enumerate(np.atleast_1d(x)):
+        d1 = modes.eval(xg * s, 1)
+        out[g] = (d1 * (xg * w)[:, None]).T @ d1
     return out
 
 
 @dataclass(frozen=True)
-class LinkIntegrals:
-    """The modal integrals of one link that the equations of motion need.
+class Foreshortening:
+    """The integrals of the foreshortening ``u = -1/2 eta^T G(x) eta`` beyond
+    :class:`sim.modes.ModalIntegrals` (which has ``int rho G``, ``int rho x G`` and ``G(L)``).
 
     Attributes
     ----------
-    mass, s1, s2 : float
-        ``int rho``, ``int rho x``, ``int rho x^2`` of the link alone.
-    alpha, hmom : ndarray (N,)
-        ``int rho phi_j`` and ``int rho x phi_j`` (the paper's eqs 42, 43).
-    Mphi : ndarray (N, N)
-        ``int rho phi_i phi_j`` (eq 44; not the identity for mass-augmented modes).
-    K : ndarray (N, N)
-        ``int EI phi_i'' phi_j''``.
-    phi0d, phiL, phiLd : ndarray (N,)
-        ``phi_j'(0)``, ``phi_j(L)``, ``phi_j'(L)``.
-    omega : ndarray (N,)
-        The family's own frequencies (rad/s), for modal damping.
-    Gbar, Gx, GL, Gp, GG : ndarray
-        Foreshortening integrals (see :mod:`sim.amm_kernel`), or None without stiffening.
+    Gp : ndarray (N, N^2)
+        ``Gp[l, j N + k] = int rho phi_l G_jk``.
+    GG : ndarray (N^2, N^2)
+        ``GG[j N + k, a N + b] = int rho G_ja G_kb``: contractions with ``eta x eta``
+        become matrix-vector products.
+    n_points : int
+        Gauss points used on the link.
     """
 
-    mass: float
-    s1: float
-    s2: float
-    alpha: np.ndarray
-    hmom: np.ndarray
-    Mphi: np.ndarray
-    K: np.ndarray
-    phi0d: np.ndarray
-    phiL: np.ndarray
-    phiLd: np.ndarray
-    omega: np.ndarray
-    Gbar: np.ndarray | None = None
-    Gx: np.ndarray | None = None
-    GL: np.ndarray | None = None
-    Gp: np.ndarray | None = None
-    GG: np.ndarray | None = None
+    Gp: np.ndarray
+    GG: np.ndarray
+    n_points: int
 
 
-def link_integrals(modes, stiffening: bool = False, n_gauss: int | None = None) -> LinkIntegrals:
-    """Modal integrals of one link's modes by Gauss-Legendre quadrature.
+def foreshortening(modes: LinkModes, n_points: int | None = None) -> Foreshortening:
+    """Cubic and quartic foreshortening integrals by Gauss-Legendre quadrature.
 
-    Parameters
-    ----------
-    modes : sim.modes.LinkModes
-        The link's elastic modes (``link``, ``lam``, ``omega``, ``eval``).
-    stiffening : bool
-        Also the foreshortening integrals.
-    n_gauss : int, optional
-        Points on the link; default ``8 N + 24``, enough for the product of four
-        derivatives of the highest mode (the foreshortening tensor) to round-off.
+    The integrands are products of up to four slopes, oscillating like ``cos(4 beta_N x)``:
+    the default rule is :func:`sim.modes.quadrature_points` at ``2 lam_N`` (twice the
+    oscillation a modal integral has), and each ``G(x_g)`` uses that of ``lam_N``.
     """
-    lk = modes.link
-    N = modes.lam.size
-    if n_gauss is None:
-        n_gauss = 8 * N + 24
-    L, rho, EI = lk.length, lk.rho, lk.EI
-    x, w = _gauss(0.0, L, n_gauss)
-    phi = modes.eval(x, 0)
-    phi2 = modes.eval(x, 2)
-    rw = rho * w
-    ends = np.array([0.0, L])
-    d1_ends = modes.eval(ends, 1)
-    out = dict(
-        mass=rho * L, s1=rho * L ** 2 / 2.0, s2=rho * L ** 3 / 3.0,
-        alpha=rw @ phi, hmom=(rw * x) @ phi, Mphi=(phi * rw[:, None]).T @ phi,
-        K=EI * (phi2 * w[:, None]).T @ phi2,
-        phi0d=d1_ends[0], phiL=modes.eval(ends[1:], 0)[0], phiLd=d1_ends[1],
-        omega=np.asarray(modes.omega, dtype=float))
-    if stiffening:
-        G = _foreshortening_tensor(modes, x, 4 * N + 16)
-        out["Gbar"] = np.einsum("g,gjk->jk", rw, G)
-        out["Gx"] = np.einsum("g,gjk->jk", rw * x, G)
-        out["GL"] = _foreshortening_tensor(modes, ends[1:], n_gauss)[0]
-        out["Gp"] = np.einsum("g,gl,gjk->ljk", rw, phi, G).reshape(N, N * N)
-        # GG[(j,k),(a,b)] = int rho G_ja G_kb: contractions with eta x eta become mat-vecs
-        out["GG"] = np.einsum("g,gja,gkb->jkab", rw, G, G).reshape(N * N, N * N)
-    return LinkIntegrals(**out)
-
-
-def _family_modes(family, chain, i, n_modes):
-    from sim.modes import link_modes  # issue 3's mode families
-    tip = chain.outboard_mass(i) if family == "mass-augmented" else 0.0
-    return link_modes(family, chain.links[i], n_modes, tip_mass=tip)
-
-
-def _parse_basis(basis, n):
-    if isinstance(basis, str):
-        names = [b.strip() for b in basis.split(",")]
-        if len(names) == 1:
-            names = names * n
-    else:
-        names = list(basis)
-    if len(names) != n:
-        raise ValueError(f"basis: give one family for all links or one per link ({n}), "
-                         f"got {len(names)}")
-    for b in names:
-        if isinstance(b, str) and b not in BASES:
-            hint = (" (free-free shapes do not vanish at the joint that link i's frame sits on)"
-                    if b == "free-free" else "")
-            raise ValueError(f"basis must be one of {', '.join(BASES)}; got {b!r}{hint}")
-    return names
+    lam = float(modes.lam[-1])
+    if n_points is None:
+        n_points = quadrature_points(2.0 * lam)
+    N = modes.n_modes
+    x, w = gauss_legendre(modes.link.length, n_points)
+    rw = modes.link.rho * w
+    G = _foreshortening_tensor(modes, x, quadrature_points(lam))
+    psi = joint_shapes(modes, x, 0)
+    Gp = np.einsum("g,gl,gjk->ljk", rw, psi, G).reshape(N, N * N)
+    GG = np.einsum("g,gja,gkb->jkab", rw, G, G).reshape(N * N, N * N)
+    return Foreshortening(Gp=Gp, GG=GG, n_points=int(n_points))
 
 
 def _nonneg_per_joint(name, value, n):
-    v = np.broadcast_to(np.asarray(value, dtype=float), (n,)) if np.ndim(value) == 0 else \
-        np.asarray(value, dtype=float).ravel()
+    v = np.asarray(value, dtype=float).ravel()
+    if v.size == 1:
+        v = np.full(n, float(v[0]))
     if v.shape != (n,):
         raise ValueError(f"{name} must be one number or one per joint ({n}), got {v.size}")
     if not np.all(np.isfinite(v)) or np.any(v < 0):
         raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
-    return v.copy()
+    return v
 
 
 class AMMModel:
@@ -178,60 +110,64 @@ class AMMModel:
     ----------
     chain : Chain
         Pinned-free, n >= 1 links; ``chain.tip_mass`` is a payload at the outboard tip.
-    basis : str or sequence
-        A family of :data:`BASES` for every link, comma-separated or a sequence with one per
-        link; a sequence may also hold ready ``LinkModes``-like objects (``link``, ``lam``,
-        ``omega``, ``eval``).  ``"mass-augmented"`` augments link i with the mass outboard of
-        it (the paper's recommended set: the last link's modes are then pinned-free).
-    modes : int
-        Elastic modes per link, >= 1.
+    basis : str or sequence of str
+        A family of :data:`sim.modes.FAMILIES` for every link, or one per link
+        (:func:`sim.modes.parse_basis`).  ``"mass-augmented"`` augments link i with the mass
+        outboard of it (the paper's recommended set; the last link's modes are then
+        pinned-free), as in the linearized model.
+    modes : int or sequence of int
+        Elastic modes per link (>= 1), one count for all links or one per link.
     stiffening : bool
         Second-order foreshortening of each link (geometric stiffening); off by default.
     gravity : float or (2,) array
         Gravity vector in the plane (m/s^2), ground frame; a number g means (0, -g).
     joint_damping : float or (n,)
-        Viscous joint damping (N m s/rad), joint 1 is the ground pin.
+        Viscous joint damping (N m s/rad); joint 1 is the ground pin.
     modal_damping : float
-        Damping ratio of every elastic mode (in the family's normalisation).
+        Damping ratio of every elastic mode, ``-2 zeta omega_j eta_j'`` in the family's
+        normalisation (the family's own frequencies omega_j).
     backend : {"numba", "numpy"}
         Compiled or plain-numpy evaluation of the same kernel.
+
+    Attributes
+    ----------
+    nq : int
+        Size of q = [theta_1, eta_1, theta_2, eta_2, ...].
+    offsets : ndarray (n + 1,)
+        Index of each joint angle in q (:func:`sim.modes.coordinate_offsets`).
+    integrals : tuple of sim.modes.ModalIntegrals
+    K, D : ndarray (nq, nq)
+        Elastic stiffness and damping matrices.
 
     Raises
     ------
     ValueError
-        Naming the parameter, for a chain that is not pinned-free, an unknown basis, a
-        number of modes < 1 and so on.
+        Naming the parameter: a chain that is not pinned-free, an unknown basis, modes < 1,
+        bad damping or gravity, an unknown backend.
     """
 
-    def __init__(self, chain: Chain, basis="mass-augmented", modes: int = 5, *,
+    def __init__(self, chain: Chain, basis="mass-augmented", modes=5, *,
                  stiffening: bool = False, gravity=0.0, joint_damping=0.0,
-                 modal_damping: float = 0.0, backend: str = "numba", n_gauss: int | None = None):
+                 modal_damping: float = 0.0, backend: str = "numba"):
         if not isinstance(chain, Chain):
             raise ValueError(f"chain must be a truth.chain.Chain, got {type(chain).__name__}")
         if chain.ends != "pinned-free":
-            raise ValueError(f"chain ends must be pinned-free for the assumed-modes simulator, "
-                             f"got {chain.ends!r}")
-        if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or modes < 1:
-            raise ValueError(f"modes (elastic modes per link) must be an integer >= 1, got {modes!r}")
+            raise ValueError(f"ends must be pinned-free for the assumed-modes simulator (the "
+                             f"joint angles are its rigid coordinates), got {chain.ends!r}")
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
         self.chain = chain
         self.n = n = chain.n
-        self.N = N = int(modes)
         self.stiffening = bool(stiffening)
         self.backend = backend
-        names = _parse_basis(basis, n)
-        self.link_modes = []
-        for i, b in enumerate(names):
-            lm = _family_modes(b, chain, i, N) if isinstance(b, str) else b
-            if lm.lam.size != N:
-                raise ValueError(f"basis[{i}] has {lm.lam.size} modes, expected modes = {N}")
-            if lm.link != chain.links[i]:
-                raise ValueError(f"basis[{i}] was built for another link than chain.links[{i}]")
-            self.link_modes.append(lm)
-        self.basis = tuple(b if isinstance(b, str) else getattr(b, "family", "custom")
-                           for b in names)
-        self.integrals = [link_integrals(lm, self.stiffening, n_gauss) for lm in self.link_modes]
+        self.link_modes = link_bases(chain, basis, modes)
+        self.integrals = tuple(modal_integrals(m) for m in self.link_modes)
+        self.foreshortening = (tuple(foreshortening(m) for m in self.link_modes)
+                               if self.stiffening else None)
+        self.offsets = coordinate_offsets(self.integrals)
+        self.nq = int(self.offsets[-1])
+        self.theta_index = self.offsets[:-1].copy()
+        self.eta_index = [np.arange(self.offsets[i] + 1, self.offsets[i + 1]) for i in range(n)]
 
         g = np.asarray(gravity, dtype=float)
         g = np.array([0.0, -float(g)]) if g.ndim == 0 else g.ravel().copy()
@@ -239,44 +175,57 @@ class AMMModel:
             raise ValueError(f"gravity must be a finite number or a 2-vector, got {gravity!r}")
         self.gravity = g
         self.joint_damping = _nonneg_per_joint("joint_damping", joint_damping, n)
-        zeta = float(modal_damping)
+        try:
+            zeta = float(modal_damping)
+        except (TypeError, ValueError):
+            zeta = math.nan
         if not math.isfinite(zeta) or zeta < 0:
             raise ValueError(f"modal_damping must be a finite damping ratio >= 0, got {modal_damping!r}")
         self.modal_damping = zeta
-
-        self.nq = n * (N + 1)
-        self.theta_index = np.arange(n) * (N + 1)
-        self.eta_index = self.theta_index[:, None] + 1 + np.arange(N)[None, :]
         self._pack()
 
     # -- arrays of the kernel -----------------------------------------------------------------
     def _pack(self):
-        n, N, I = self.n, self.N, self.integrals
-        self._lin = np.array([[it.mass, it.s1, it.s2, lk.length]
-                              for it, lk in zip(I, self.chain.links)])
-        stack = lambda name: np.ascontiguousarray(np.array([getattr(it, name) for it in I]))  # noqa: E731
-        self._alpha, self._hmom, self._phiL, self._Mphi = (
-            stack("alpha"), stack("hmom"), stack("phiL"), stack("Mphi"))
+        n, I = self.n, self.integrals
+        Nmax = max(m.n_modes for m in self.link_modes)
+
+        def pad(arrays, shape):
+            out = np.zeros((n,) + shape)
+            for i, a in enumerate(arrays):
+                out[(i,) + tuple(slice(0, d) for d in np.shape(a))] = a
+            return out
+
+        self._lin = np.array([[it.mass, it.first_moment, it.inertia, it.modes.link.length]
+                              for it in I])
+        self._alpha = pad([it.alpha for it in I], (Nmax,))
+        self._hmom = pad([it.h for it in I], (Nmax,))
+        self._phiL = pad([it.tip for it in I], (Nmax,))
+        self._Mphi = pad([it.m for it in I], (Nmax, Nmax))
         if self.stiffening:
-            self._Gbar, self._Gx, self._GL, self._Gp, self._GG = (
-                stack("Gbar"), stack("Gx"), stack("GL"), stack("Gp"), stack("GG"))
+            F = self.foreshortening
+            self._Gbar = pad([it.shortening_mass for it in I], (Nmax, Nmax))
+            self._Gx = pad([it.shortening_moment for it in I], (Nmax, Nmax))
+            self._GL = pad([it.shortening_tip for it in I], (Nmax, Nmax))
+            # the flattened tensors are padded in their unflattened shapes
+            gp = [f.Gp.reshape((m.n_modes,) * 3) for f, m in zip(F, self.link_modes)]
+            gg = [f.GG.reshape((m.n_modes,) * 4) for f, m in zip(F, self.link_modes)]
+            self._Gp = pad(gp, (Nmax,) * 3).reshape(n, Nmax, Nmax * Nmax)
+            self._GG = pad(gg, (Nmax,) * 4).reshape(n, Nmax * Nmax, Nmax * Nmax)
         else:  # never read: empty arrays of the right rank keep one compiled signature
-            self._Gbar = self._Gx = self._GL = np.zeros((n, 0, 0))
-            self._Gp = self._GG = np.zeros((n, 0, 0))
-        # elastic stiffness and damping, block diagonal in the modal coordinates
+            self._Gbar = self._Gx = self._GL = self._Gp = self._GG = np.zeros((n, 0, 0))
         K = np.zeros((self.nq, self.nq))
         D = np.zeros((self.nq, self.nq))
         for i, it in enumerate(I):
             e = self.eta_index[i]
-            K[np.ix_(e, e)] = it.K
-            D[np.ix_(e, e)] = np.diag(2.0 * self.modal_damping * it.omega)
+            K[np.ix_(e, e)] = it.k
+            D[np.ix_(e, e)] = np.diag(2.0 * self.modal_damping * it.modes.omega)
         B = self.joint_map()
         D += B.T @ (self.joint_damping[:, None] * B)
         self.K, self.D = K, D
         self._damped = bool(np.any(D != 0.0))
-        self._args = (self.stiffening, self.gravity, float(self.chain.tip_mass), self._lin,
-                      self._alpha, self._hmom, self._phiL, self._Mphi, self._Gbar, self._Gx,
-                      self._GL, self._Gp, self._GG)
+        self._args = (self.offsets.astype(np.int64), self.stiffening, self.gravity,
+                      float(self.chain.tip_mass), self._lin, self._alpha, self._hmom,
+                      self._phiL, self._Mphi, self._Gbar, self._Gx, self._GL, self._Gp, self._GG)
         py = self.backend == "numpy"
         self._mass_force = _k.mass_force.py_func if py else _k.mass_force
         self._accel = _k.accel.py_func if py else _k.accel
@@ -285,11 +234,11 @@ class AMMModel:
     def joint_map(self) -> np.ndarray:
         """(n, nq) rows b_i: ``b_i . q'`` is the material relative rotation rate at joint i."""
         B = np.zeros((self.n, self.nq))
-        for i, it in enumerate(self.integrals):
+        for i, (it, m) in enumerate(zip(self.integrals, self.link_modes)):
             B[i, self.theta_index[i]] = 1.0
-            B[i, self.eta_index[i]] += it.phi0d
+            B[i, self.eta_index[i]] += m.eval(np.zeros(1), 1)[0]
             if i > 0:
-                B[i, self.eta_index[i - 1]] -= self.integrals[i - 1].phiLd
+                B[i, self.eta_index[i - 1]] -= self.integrals[i - 1].tip_slope
         return B
 
     # -- equations of motion ------------------------------------------------------------------
@@ -300,24 +249,24 @@ class AMMModel:
             Q -= self.D @ qd
         return Q
 
+    def _state(self, q, qd, Q):
+        q = np.ascontiguousarray(q, dtype=float)
+        qd = np.ascontiguousarray(qd, dtype=float)
+        if q.shape != (self.nq,) or qd.shape != (self.nq,):
+            raise ValueError(f"q and qd must have nq = {self.nq} entries, got {q.shape}, {qd.shape}")
+        Qe = self.internal_forces(q, qd)
+        if Q is not None:
+            Qe = Qe + Q
+        return q, qd, Qe
+
     def mass_force(self, q, qd, Q=None):
         """``(M(q), f(q, q'))`` with ``M q'' = f``: inertia, gravity, elasticity, damping and
         the extra generalized forces ``Q`` (nq,) if given."""
-        q = np.ascontiguousarray(q, dtype=float)
-        qd = np.ascontiguousarray(qd, dtype=float)
-        Qe = self.internal_forces(q, qd)
-        if Q is not None:
-            Qe = Qe + Q
-        return self._mass_force(q, qd, Qe, *self._args)
+        return self._mass_force(*self._state(q, qd, Q), *self._args)
 
     def accel(self, q, qd, Q=None):
         """``q'' = M^-1 f``."""
-        q = np.ascontiguousarray(q, dtype=float)
-        qd = np.ascontiguousarray(qd, dtype=float)
-        Qe = self.internal_forces(q, qd)
-        if Q is not None:
-            Qe = Qe + Q
-        return self._accel(q, qd, Qe, *self._args)
+        return self._accel(*self._state(q, qd, Q), *self._args)
 
     def mass_matrix(self, q) -> np.ndarray:
         q = np.asarray(q, dtype=float)
@@ -326,8 +275,9 @@ class AMMModel:
     # -- monitors -----------------------------------------------------------------------------
     def frames(self, q):
         """Ground positions of the joints and the tip (n+1, 2), absolute link angles (n,)."""
-        return self._frames(np.ascontiguousarray(q, dtype=float), self.stiffening, self._lin,
-                            self._alpha, self._phiL, self._GL)
+        a = self._args
+        return self._frames(np.ascontiguousarray(q, dtype=float), a[0], self.stiffening,
+                            self._lin, self._alpha, self._phiL, self._GL)
 
     def tip(self, q) -> np.ndarray:
         """Outboard tip position in the ground frame (2,)."""
@@ -338,14 +288,16 @@ class AMMModel:
         return 0.5 * float(qd @ self.mass_matrix(q) @ qd)
 
     def potential_energy(self, q) -> float:
-        """Elastic energy plus the potential of gravity (zero with the chain along x at y = 0)."""
+        """Elastic energy plus the potential of gravity (zero for mass at the ground pin)."""
         q = np.asarray(q, dtype=float)
         V = 0.5 * float(q @ self.K @ q)
         if np.any(self.gravity != 0.0):
             pos, ang = self.frames(q)
             for i, it in enumerate(self.integrals):
                 eta = q[self.eta_index[i]]
-                sx = it.s1 - (0.5 * eta @ it.Gbar @ eta if self.stiffening else 0.0)
+                sx = it.first_moment
+                if self.stiffening:
+                    sx -= 0.5 * eta @ it.shortening_mass @ eta
                 sy = it.alpha @ eta
                 c, s = math.cos(ang[i]), math.sin(ang[i])
                 first = it.mass * pos[i] + np.array([c * sx - s * sy, s * sx + c * sy])
@@ -369,9 +321,8 @@ class AMMModel:
     def points(self, q, qd, x_per_link):
         """Ground positions and velocities of material points, evaluated point by point.
 
-        Independent of the kernel's modal integrals (shapes are evaluated at the points and
-        the joints chained directly): tests integrate kinetic energy and angular momentum
-        with it.
+        Independent of the kernel and its modal integrals (shapes evaluated at the points,
+        joints chained directly): tests integrate kinetic energy and angular momentum with it.
 
         Returns
         -------
@@ -389,11 +340,11 @@ class AMMModel:
             ang += q[self.theta_index[i]]
             om += qd[self.theta_index[i]]
             x = np.append(np.asarray(x_per_link[i], dtype=float), L)
-            phi = lm.eval(x, 0)
-            px, py = x.copy(), phi @ eta
-            vx, vy = np.zeros_like(x), phi @ etad
+            psi = joint_shapes(lm, x, 0)
+            px, py = x.copy(), psi @ eta
+            vx, vy = np.zeros_like(x), psi @ etad
             if self.stiffening:
-                G = _foreshortening_tensor(lm, x, 4 * self.N + 16)
+                G = _foreshortening_tensor(lm, x, quadrature_points(lm.lam[-1]))
                 px -= 0.5 * np.einsum("j,gjk,k->g", eta, G, eta)
                 vx -= np.einsum("j,gjk,k->g", eta, G, etad)
             c, s = math.cos(ang), math.sin(ang)
@@ -410,35 +361,36 @@ class AMMModel:
     def initial_coordinates(self, theta1: float = 0.0, rates=None, amplitude=None):
         """``(q0, qd0)`` for :func:`sim.initial.initial_state`'s rigid coast plus bending.
 
-        Each link's deflection, taken from the shared initial state in the link's own frame,
-        is projected onto its modes by mass-weighted least squares
-        (``Mphi eta = int rho phi w``); the joint rates come from the links' absolute angular
-        velocities; there is no elastic velocity.
+        Each link's deflection, read from the shared initial state in the link's own frame
+        at the Gauss points of its modal integrals, is projected onto its modes by
+        mass-weighted least squares (``m eta = int rho psi w``); the joint rates come from
+        the links' absolute angular velocities; there is no elastic velocity.
         """
-        xs = [_gauss(0.0, lk.length, 8 * self.N + 24) for lk in self.chain.links]
-        st = initial_state(self.chain, [x for x, _ in xs], theta1, rates, amplitude)
+        st = initial_state(self.chain, [it.x for it in self.integrals], theta1, rates, amplitude)
         q0 = np.zeros(self.nq)
         qd0 = np.zeros(self.nq)
         prev_angle = prev_omega = 0.0
-        for i, (lm, it, s, (x, w)) in enumerate(zip(self.link_modes, self.integrals, st, xs)):
+        for i, (lm, it, s) in enumerate(zip(self.link_modes, self.integrals, st)):
             c, sn = math.cos(s["angle"]), math.sin(s["angle"])
             rel = s["pos"] - s["origin"]
-            defl = -sn * rel[:, 0] + c * rel[:, 1]  # component along the link frame's y axis
+            defl = -sn * rel[:, 0] + c * rel[:, 1]  # along the link frame's y axis
             q0[self.theta_index[i]] = s["angle"] - prev_angle
             qd0[self.theta_index[i]] = s["omega"] - prev_omega
-            rhs = (lm.link.rho * w * defl) @ lm.eval(x, 0)
-            q0[self.eta_index[i]] = np.linalg.solve(it.Mphi, rhs)
+            rhs = (lm.link.rho * it.weights * defl) @ joint_shapes(lm, it.x, 0)
+            q0[self.eta_index[i]] = np.linalg.solve(it.m, rhs)
             prev_angle, prev_omega = s["angle"], s["omega"]
         return q0, qd0
 
     def settings(self) -> dict:
-        return {"basis": list(self.basis), "modes": self.N, "stiffening": self.stiffening,
+        return {"basis": [m.family for m in self.link_modes],
+                "augmentation_mass": [m.tip_mass for m in self.link_modes],
+                "modes": [m.n_modes for m in self.link_modes], "stiffening": self.stiffening,
                 "gravity": self.gravity.tolist(), "joint_damping": self.joint_damping.tolist(),
                 "modal_damping": self.modal_damping, "backend": self.backend}
 
     def max_frequency(self) -> float:
         """Largest family frequency among the links' modes (rad/s)."""
-        return float(max(np.max(it.omega) for it in self.integrals))
+        return float(max(np.max(m.omega) for m in self.link_modes))
 
 
 def _as_profile(fn, name):
@@ -662,7 +614,7 @@ def _history(model, problem, res, amplitude, theta1, rates, build_s):
     energy = np.array([model.energy(q[k], qd[k]) for k in range(nt)])
     tip = np.array([model.tip(q[k]) for k in range(nt)]).reshape(nt, 2)
     ang = q[:, model.theta_index]
-    signals = {"eta": q[:, model.eta_index.ravel()],
+    signals = {"eta": q[:, np.concatenate(model.eta_index)],
                "angular_momentum": np.array([model.angular_momentum(q[k], qd[k])
                                              for k in range(nt)])}
     if problem.naux:

@@ -20,12 +20,14 @@ kinematics: no small-angle or small-rate approximation), and ``zeta_i = Z_i q'``
 ``(A_i, Omega_i', eta_i'') = Z_i q'' + z_i`` built joint by joint.  Gravity enters as an
 acceleration ``-g`` of the ground pin.
 
-Array layout (n links, N modes each, stacked along the first axis):
+Array layout (n links, stacked along the first axis and zero-padded to the largest N: a
+padded mode has no inertia and maps to no coordinate, so the padding changes nothing):
 ``lin[i] = (m, s1 = int rho x, s2 = int rho x^2, L)``; ``alpha``, ``hmom``, ``phiL`` (n, N);
 ``Mphi`` (n, N, N) = int rho phi phi^T; and for stiffening ``Gbar = int rho G``,
 ``Gx = int rho x G``, ``GL = G(L)`` (n, N, N), ``Gp[i, l, j*N+k] = int rho phi_l G_jk`` (n, N, N^2),
 ``GG[i, j*N+k, a*N+b] = int rho G_ja G_kb`` (n, N^2, N^2).
-Coordinates ``q = [theta_1, eta_1 (N), theta_2, eta_2 (N), ...]``.
+Coordinates ``q = [theta_1, eta_1 (N_1), theta_2, eta_2 (N_2), ...]``; ``off[i]`` is the index
+of theta_{i+1} in q and ``off[n]`` the size of q.
 """
 from __future__ import annotations
 
@@ -121,7 +123,7 @@ def _link_terms(i, eta, etad, Om, stiff, lin, alpha, hmom, phiL, Mphi,
 
 
 @_njit
-def mass_force(q, qd, Qext, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
+def mass_force(q, qd, Qext, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
                Gbar, Gx, GL, Gp, GG):
     """``M(q)`` and ``f = Qext - (inertial velocity terms) + gravity`` of the chain.
 
@@ -139,13 +141,16 @@ def mass_force(q, qd, Qext, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
     zp = np.zeros(2)         # next origin's velocity-dependent acceleration, same frame
     Wp = np.zeros(nq)        # previous link's Omega row
     for i in range(n):
-        it = i * (N + 1)
+        it = off[i]
         ie = it + 1
+        Ni = off[i + 1] - ie
         th = q[it]
         Om += qd[it]
         ang += th
-        eta = q[ie:ie + N]
-        etad = qd[ie:ie + N]
+        eta = np.zeros(N)
+        etad = np.zeros(N)
+        eta[:Ni] = q[ie:ie + Ni]
+        etad[:Ni] = qd[ie:ie + Ni]
         k = 3 + N
         Z = np.zeros((k, nq))
         z = np.zeros(k)
@@ -164,7 +169,7 @@ def mass_force(q, qd, Qext, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
             z[1] = -s * zp[0] + c * zp[1]
             Z[2] = Wp
         Z[2, it] += 1.0
-        for j in range(N):
+        for j in range(Ni):
             Z[3 + j, ie + j] = 1.0
         Ml, g, GamL, gamL = _link_terms(i, eta, etad, Om, stiff, lin, alpha, hmom, phiL,
                                         Mphi, Gbar, Gx, GL, Gp, GG)
@@ -180,16 +185,16 @@ def mass_force(q, qd, Qext, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
 
 
 @_njit
-def accel(q, qd, Qext, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
+def accel(q, qd, Qext, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
           Gbar, Gx, GL, Gp, GG):
     """``q'' = M^-1 f`` (one compiled call: assembly and solve)."""
-    M, f = mass_force(q, qd, Qext, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
+    M, f = mass_force(q, qd, Qext, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
                       Gbar, Gx, GL, Gp, GG)
     return np.linalg.solve(M, f)
 
 
 @_njit
-def frames(q, stiff, lin, alpha, phiL, GL):
+def frames(q, off, stiff, lin, alpha, phiL, GL):
     """Ground positions of the joints and the tip (n+1, 2) and absolute link angles (n,)."""
     n = lin.shape[0]
     N = alpha.shape[1]
@@ -197,8 +202,9 @@ def frames(q, stiff, lin, alpha, phiL, GL):
     angles = np.zeros(n)
     ang = 0.0
     for i in range(n):
-        it = i * (N + 1)
-        eta = q[it + 1:it + 1 + N]
+        it = off[i]
+        eta = np.zeros(N)
+        eta[:off[i + 1] - it - 1] = q[it + 1:off[i + 1]]
         ang += q[it]
         angles[i] = ang
         px = lin[i, 3]

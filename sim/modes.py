@@ -60,7 +60,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from truth.chain import Link
+from truth.chain import Chain, Link
 from truth.expressions import PF, PP, sech
 
 FAMILIES = ("clamped-free", "pinned-free", "mass-augmented", "free-free")
@@ -444,3 +444,84 @@ def modal_integrals(modes: LinkModes, n_points: int | None = None) -> ModalInteg
         shortening_mass=gram(d1, d1, rho * (L - x)),
         shortening_moment=gram(d1, d1, rho * (L ** 2 - x ** 2) / 2.0),
         x=x, weights=w)
+
+
+# -- the bases of a chain's links ------------------------------------------------------------
+def parse_basis(basis, n_links: int) -> tuple[str, ...]:
+    """One family per link from a basis spec.
+
+    Parameters
+    ----------
+    basis : str or sequence of str
+        One family name for every link, or a comma-separated list (or a sequence) with one
+        entry per link; see :data:`sim.modes.FAMILIES`.
+    n_links : int
+
+    Returns
+    -------
+    tuple of str
+    """
+    if isinstance(basis, str):
+        names = [b.strip() for b in basis.split(",")]
+    else:
+        try:
+            names = [str(b).strip() for b in basis]
+        except TypeError:
+            raise ValueError(f"basis must be a family name or a comma-separated list of "
+                             f"families, got {basis!r}") from None
+    for b in names:
+        if b not in FAMILIES:
+            raise ValueError(f"basis: unknown family {b!r}; the families are {', '.join(FAMILIES)}")
+    if len(names) == 1:
+        names = names * n_links
+    if len(names) != n_links:
+        raise ValueError(f"basis: give one family, or one per link ({n_links}), got {len(names)}")
+    return tuple(names)
+
+
+def _modes_per_link(n_modes, n_links: int) -> tuple[int, ...]:
+    counts = [n_modes] if np.isscalar(n_modes) else list(n_modes)
+    if len(counts) == 1:
+        counts = counts * n_links
+    if len(counts) != n_links:
+        raise ValueError(f"n_modes: give one count, or one per link ({n_links}), got {len(counts)}")
+    for c in counts:
+        if isinstance(c, bool) or not isinstance(c, (int, np.integer)) or c < 1:
+            raise ValueError(f"n_modes must be an integer >= 1 per link, got {n_modes!r}")
+    return tuple(int(c) for c in counts)
+
+
+def link_bases(chain: Chain, basis="mass-augmented", n_modes=5) -> tuple[LinkModes, ...]:
+    """The assumed modes of every link of ``chain``.
+
+    A ``mass-augmented`` entry for link i carries the mass outboard of it,
+    ``chain.outboard_mass(i)`` (the payload included), the paper's guideline; where that is
+    zero (the last link without payload) the link gets plain pinned-free modes.
+
+    Parameters
+    ----------
+    chain : Chain
+    basis : str or sequence of str
+        See :func:`parse_basis`.
+    n_modes : int or sequence of int
+        Modes per link (one count for all, or one per link).
+    """
+    families = parse_basis(basis, chain.n)
+    counts = _modes_per_link(n_modes, chain.n)
+    out = []
+    for i, (fam, lk, N) in enumerate(zip(families, chain.links, counts)):
+        m = chain.outboard_mass(i) if fam == "mass-augmented" else 0.0
+        out.append(link_modes("pinned-free" if fam == "mass-augmented" and m == 0.0 else fam,
+                              lk, N, tip_mass=m))
+    return tuple(out)
+
+
+def chain_integrals(chain: Chain, basis="mass-augmented", n_modes=5) -> tuple[ModalIntegrals, ...]:
+    """:func:`sim.modes.modal_integrals` of every link's basis (:func:`link_bases`)."""
+    return tuple(modal_integrals(m) for m in link_bases(chain, basis, n_modes))
+
+
+def coordinate_offsets(integrals) -> np.ndarray:
+    """Index of each link's joint angle in q; ``offsets[-1]`` is the size of q."""
+    sizes = [1 + I.modes.n_modes for I in integrals]
+    return np.concatenate([[0], np.cumsum(sizes)]).astype(int)

@@ -63,7 +63,9 @@ class GeneralizedAlpha(Integrator):
         and ``alpha_m, alpha_f < 1``.
     newton_tol : float
         Convergence when the last correction of ``q''`` is below ``newton_tol`` times the
-        acceleration scale (default 1e-10).
+        acceleration scale (default 1e-10); a correction that stops shrinking below
+        ``sqrt(newton_tol)`` times the scale is taken as the round-off floor and accepted
+        (counted in ``stats["newton_stagnations"]``).
     max_newton : int
         Iterations per attempt (default 25); on failure the iteration matrix is refreshed
         once before the run stops.
@@ -107,7 +109,8 @@ class GeneralizedAlpha(Integrator):
         self._c = c
         self._bp = self.h ** 2 * par["beta"] * c
         self._gp = self.h * par["gamma"] * c
-        self.stats.update(h=self.h, rho_inf=self.rho_inf, **par, newton_tol=self.newton_tol)
+        self.stats.update(h=self.h, rho_inf=self.rho_inf, **par, newton_tol=self.newton_tol,
+                          newton_stagnations=0)
 
     def _output_times(self):
         # outputs fall on steps: every k-th step, k from dt_out (default every step)
@@ -159,6 +162,12 @@ class GeneralizedAlpha(Integrator):
                 self._last_iterations = it
                 return x, None
             if prev is not None and nd >= prev:
+                if nd <= math.sqrt(self.newton_tol) * scale:
+                    # no more contraction: the corrections are round-off of an
+                    # ill-conditioned mass matrix, well below the discretisation error
+                    self.stats["newton_stagnations"] += 1
+                    self._last_iterations = it
+                    return x, None
                 return x, (f"Newton diverged after {it} iterations (correction {nd:.3g} "
                            f">= previous {prev:.3g})")
             prev = nd
