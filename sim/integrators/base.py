@@ -55,6 +55,11 @@ class SecondOrderProblem:
         M, f = self.mass_force(t, q, qd)
         return M @ qdd - f
 
+    def residual_and_mass(self, t, q, qd, qdd):
+        """``(r, M)``: the residual and the mass matrix it used (Newton needs both)."""
+        M, f = self.mass_force(t, q, qd)
+        return M @ qdd - f, M
+
     def residual_jacobians(self, t, q, qd, qdd):
         """``(dr/dq, dr/dq', M)`` at a state, by forward differences of :meth:`residual`.
 
@@ -238,7 +243,8 @@ class Integrator:
 
 def finite_or_raise(x, what, t):
     """``x`` unchanged if finite, else :class:`NonFiniteError` naming ``what`` and ``t``."""
-    if not np.all(np.isfinite(x)):
+    # one reduction: a non-finite entry makes the sum non-finite (cheaper than isfinite-all)
+    if not math.isfinite(float(np.sum(x))):
         raise NonFiniteError(f"non-finite {what} at t = {t:.9g} s (singular mass matrix, "
                              "overflow or a bad force function)")
     return x

@@ -15,17 +15,20 @@ numerical damping (it is then the average-acceleration Newmark rule; its relativ
 error is ``-(omega h)^2 / 12``).  Newmark (``alpha_m = alpha_f = 0``) and HHT
 (``alpha_m = 0``) are the special cases the explicit parameters give.
 
-Newton's unknown is ``q''_{n+1}``; the iteration matrix
-``S = M + beta' dr/dq + gamma' dr/dq'`` (``beta' = h^2 beta c``, ``gamma' = h gamma c``,
-``c = (1 - alpha_f)/(1 - alpha_m)``) is kept across steps (modified Newton) and refreshed when
-convergence slows or fails.
+Newton's unknown is ``q''_{n+1}``; the iteration matrix is
+``S = M(q) + beta' dr/dq + gamma' dr/dq'`` (``beta' = h^2 beta c``, ``gamma' = h gamma c``,
+``c = (1 - alpha_f)/(1 - alpha_m)``).  The mass matrix comes with every residual and is used
+fresh at every iteration -- it is what changes as the chain rotates -- while the small
+``beta' dr/dq + gamma' dr/dq'`` part is kept across steps and refreshed when convergence slows
+or fails (when a step needs more iterations than the last one with a fresh matrix did).
+Convergence is judged on the estimated remaining error ``theta/(1 - theta) |dx|``
+(``theta`` the observed contraction; Hairer & Wanner, Solving ODEs II, IV.8).
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
 
 from sim.integrators.base import Integrator, _positive, finite_or_raise
 
@@ -131,45 +134,50 @@ class GeneralizedAlpha(Integrator):
         self.a = self.qdd.copy()
         self.aux = np.zeros(p.naux)
         self._g = p.aux_rates(self.t0, self.q, self.qd) if p.naux else None
-        self._lu = None
+        self._J = None
+        self._fresh_iterations = 0
         self._scale = float(np.max(np.abs(self.qdd), initial=0.0))
 
     def _refresh(self, t, q, qd, x):
-        jq, jqd, M = self.problem.residual_jacobians(t, q, qd, x)
-        S = M + self._bp * jq + self._gp * jqd
-        finite_or_raise(S, "iteration matrix", t)
-        self._lu = lu_factor(S, check_finite=False)
+        jq, jqd, _ = self.problem.residual_jacobians(t, q, qd, x)
+        self._J = finite_or_raise(self._bp * jq + self._gp * jqd, "iteration matrix", t)
         self.stats["njev"] += 1
-        self.stats["lu_decompositions"] += 1
 
     def _newton(self, t1, bq, bqd, x):
-        """Modified Newton from ``x``; (x, None) on convergence, (x, why) otherwise."""
+        """Newton from ``x``; (x, None) on convergence, (x, why) otherwise."""
         p = self.problem
         prev = None
         for it in range(1, self.max_newton + 1):
             q1 = bq + self._bp * x
             qd1 = bqd + self._gp * x
-            r = finite_or_raise(p.residual(t1, q1, qd1, x), "residual", t1)
+            r, M = p.residual_and_mass(t1, q1, qd1, x)
+            finite_or_raise(r, "residual", t1)
             self.stats["nfev"] += 1
-            dx = lu_solve(self._lu, r, check_finite=False)
+            dx = np.linalg.solve(M + self._J, r)
+            self.stats["lu_decompositions"] += 1
             x = x - dx
             self.stats["newton_iterations"] += 1
             nd = float(np.max(np.abs(dx)))
             # relative to the current acceleration, floored by a fraction of the run's largest
             # so that a passage through q'' = 0 does not demand an absolute 0
             scale = max(float(np.max(np.abs(x))), 1e-3 * self._scale)
-            if nd <= self.newton_tol * scale:
+            if nd == 0.0:
                 self._last_iterations = it
                 return x, None
-            if prev is not None and nd >= prev:
-                if nd <= math.sqrt(self.newton_tol) * scale:
-                    # no more contraction: the corrections are round-off of an
-                    # ill-conditioned mass matrix, well below the discretisation error
-                    self.stats["newton_stagnations"] += 1
+            if prev is not None:
+                theta = nd / prev
+                if theta >= 1.0:
+                    if nd <= math.sqrt(self.newton_tol) * scale:
+                        # no more contraction: the corrections are round-off of an
+                        # ill-conditioned mass matrix, well below the discretisation error
+                        self.stats["newton_stagnations"] += 1
+                        self._last_iterations = it
+                        return x, None
+                    return x, (f"Newton diverged after {it} iterations (correction {nd:.3g} "
+                               f">= previous {prev:.3g})")
+                if theta / (1.0 - theta) * nd <= self.newton_tol * scale:
                     self._last_iterations = it
                     return x, None
-                return x, (f"Newton diverged after {it} iterations (correction {nd:.3g} "
-                           f">= previous {prev:.3g})")
             prev = nd
         return x, (f"Newton did not converge in {self.max_newton} iterations "
                    f"(last correction {nd:.3g}, acceleration scale {scale:.3g})")
@@ -184,7 +192,7 @@ class GeneralizedAlpha(Integrator):
         bqd = self.qd + h * (1.0 - gamma) * self.a + h * gamma * a_known
         why = None
         for attempt in range(2):
-            fresh = self._lu is None
+            fresh = self._J is None
             x0 = self.qdd.copy()
             if fresh:
                 self._refresh(t1, bq + self._bp * x0, bqd + self._gp * x0, x0)
@@ -193,9 +201,11 @@ class GeneralizedAlpha(Integrator):
                 break
             if fresh:
                 return why
-            self._lu = None  # stale iteration matrix: refresh and try again
-        if self._last_iterations > 6:
-            self._lu = None  # converging slowly: refresh at the next step
+            self._J = None  # stale iteration matrix: refresh and try again
+        if fresh:
+            self._fresh_iterations = self._last_iterations
+        elif self._last_iterations > self._fresh_iterations:
+            self._J = None  # more iterations than with a fresh matrix: refresh at the next step
         q1, qd1 = bq + self._bp * x, bqd + self._gp * x
         a1 = a_known + self._c * x
         p = self.problem
