@@ -58,8 +58,9 @@ class GeneralizedAlpha(Integrator):
         Step (s).  If it does not divide the span, the step is shortened to the nearest one
         that does (``stats["h"]`` reports it).
     rho_inf : float
-        Spectral radius at infinite frequency in [0, 1] (default 0.9); 1 removes numerical
-        damping.
+        Spectral radius at infinite frequency in [0, 1]; the default 1 has no numerical
+        damping (energy-conserving for linear problems, as the Exudyn models' default);
+        lower values damp unresolved high modes.
     alpha_m, alpha_f, beta, gamma : float, optional
         Explicit parameters instead of ``rho_inf`` (all four together), e.g. Newmark
         ``(0, 0, 1/4, 1/2)``; checked for second order (``gamma = 1/2 + alpha_f - alpha_m``)
@@ -76,7 +77,7 @@ class GeneralizedAlpha(Integrator):
 
     name = "generalized-alpha"
 
-    def __init__(self, problem, t_span, q0, qd0, *, h, rho_inf=0.9, alpha_m=None,
+    def __init__(self, problem, t_span, q0, qd0, *, h, rho_inf=1.0, alpha_m=None,
                  alpha_f=None, beta=None, gamma=None, newton_tol=1e-10, max_newton=25,
                  dt_out=None, max_wall_s=None):
         super().__init__(problem, t_span, q0, qd0, dt_out=dt_out, max_wall_s=max_wall_s)
