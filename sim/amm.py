@@ -170,7 +170,7 @@ class AMMModel:
         self.eta_index = [np.arange(self.offsets[i] + 1, self.offsets[i + 1]) for i in range(n)]
 
         g = np.asarray(gravity, dtype=float)
-        g = np.array([0.0, -float(g)]) if g.ndim == 0 else g.ravel().copy()
+        g = np.array([0.0, -float(g)]) + 0.0 if g.ndim == 0 else g.ravel() + 0.0  # no -0.0
         if g.shape != (2,) or not np.all(np.isfinite(g)):
             raise ValueError(f"gravity must be a finite number or a 2-vector, got {gravity!r}")
         self.gravity = g
@@ -628,7 +628,7 @@ def _history(model, problem, res, amplitude, theta1, rates, build_s):
             for k in range(nt)]).reshape(nt, -1)
     settings = {**model.settings(), "integrator": res.stats.get("method"),
                 "amplitude": amplitude, "theta1": theta1,
-                "rates": None if rates is None else list(np.asarray(rates, float).ravel()),
+                "rates": None if rates is None else np.asarray(rates, float).ravel().tolist(),
                 "prescribed": [f is not None for f in problem.prescribed],
                 "torque": problem.torque is not None}
     hist = TimeHistory(chain=model.chain, model="amm", settings=settings, t=res.t,

@@ -1,0 +1,148 @@
+"""``flexchain simulate``: a time-domain run of a chain model from the shared initial state.
+
+One subcommand for every time-domain model: ``--model`` picks an entry of :data:`MODELS`
+(``amm`` here, the native assumed-modes simulator; the Exudyn models add theirs), each a
+function ``(args, chain) -> TimeHistory``.  The initial state is
+:func:`sim.initial.initial_state`'s: link 1 at ``--theta1-deg``, the chain's reference angles,
+a rigid coast at ``--rates`` and each link bent by ``--amplitude``.  ``--json`` prints
+:meth:`TimeHistory.summary` (``tip_final``, ``energy_drift``, ``steps``, ``wall_s``, ...);
+``--out DIR`` saves the history (npz, csv, json) and a PNG.
+"""
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from scenarios.options import (add_chain_options, add_json_option, add_model_options,
+                               chain_from_args)
+from sim import amm as _amm_model
+from sim.history import TimeHistory
+from sim.integrators import METHODS
+from truth.chain import Chain
+
+
+def _finite(flag, value, positive=False, allow_none=False):
+    if value is None and allow_none:
+        return None
+    ok = value is not None and math.isfinite(value) and (value > 0 or not positive)
+    if not ok:
+        what = "a finite number > 0" if positive else "a finite number"
+        raise ValueError(f"{flag} must be {what}, got {value!r}")
+    return float(value)
+
+
+def initial_options(args, chain: Chain) -> dict:
+    """The initial-state and run-length options every model reads, checked."""
+    rates = None
+    if args.rates:
+        rates = np.asarray(args.rates, dtype=float)
+        if rates.shape != (chain.n,):
+            raise ValueError(f"--rates: give one joint rate per link ({chain.n}), got {rates.size}")
+        if not np.all(np.isfinite(rates)):
+            raise ValueError(f"--rates must be finite numbers (rad/s), got {args.rates}")
+    return {"rates": rates,
+            "theta1": math.radians(_finite("--theta1-deg", args.theta1_deg)),
+            "amplitude": _finite("--amplitude", args.amplitude, allow_none=True),
+            "duration": _finite("--duration", args.duration, positive=True),
+            "dt_out": _finite("--dt-out", args.dt_out, positive=True, allow_none=True)}
+
+
+def _amm(args, chain: Chain) -> TimeHistory:
+    if args.elements is not None:
+        raise ValueError("--elements: the amm model has no elements; give --modes per link")
+    if args.modes < 1:
+        raise ValueError(f"--modes must be an integer >= 1, got {args.modes}")
+    opts = initial_options(args, chain)
+    if not (0.0 <= args.rho_inf <= 1.0):
+        raise ValueError(f"--rho-inf must be in [0, 1], got {args.rho_inf!r}")
+    try:
+        return _amm_model.simulate(
+            chain, basis=args.basis, modes=args.modes, integrator=args.integrator,
+            step=_finite("--step", args.step, positive=True, allow_none=True),
+            rtol=_finite("--rtol", args.rtol, positive=True), rho_inf=args.rho_inf,
+            stiffening=args.stiffening, gravity=_finite("--gravity", args.gravity),
+            joint_damping=_finite("--joint-damping", args.joint_damping),
+            modal_damping=_finite("--modal-damping", args.modal_damping), **opts)
+    except ValueError as exc:
+        msg = str(exc)
+        # name the flag where the model names its parameter
+        for name in ("ends", "basis", "joint_damping", "modal_damping", "rtol"):
+            if msg.startswith(name):
+                raise ValueError(f"--{name.replace('_', '-')}{msg[len(name):]}") from None
+        raise
+
+
+#: ``--model`` name -> ``(args, chain) -> TimeHistory``.
+MODELS = {"amm": _amm}
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "simulate", help="time-domain run of a chain model (large articulation)",
+        description=__doc__.splitlines()[0])
+    add_chain_options(p)
+    add_model_options(p, models=tuple(MODELS), default="amm")
+    p.add_argument("--integrator", default="dop853", choices=list(METHODS),
+                   help="amm: adaptive explicit DOP853 (default) or fixed-step generalized-alpha")
+    p.add_argument("--duration", type=float, default=4.0, metavar="S",
+                   help="simulated time (s, default 4)")
+    p.add_argument("--step", type=float, default=None, metavar="H",
+                   help="fixed step (s) of generalized-alpha (amm default 0.25/omega_max of the "
+                        "modes); DOP853: its largest step")
+    p.add_argument("--rho-inf", type=float, default=1.0, metavar="R",
+                   help="generalized-alpha spectral radius in [0, 1] (default 1: no numerical damping)")
+    p.add_argument("--rtol", type=float, default=1e-10, metavar="R",
+                   help="DOP853 relative tolerance (default 1e-10)")
+    p.add_argument("--rates", type=float, nargs="*", default=None, metavar="W",
+                   help="initial joint rates theta_1'..theta_n' of a rigid coast (rad/s, default 0)")
+    p.add_argument("--theta1-deg", type=float, default=0.0, metavar="T",
+                   help="initial angle of link 1 from the x axis (deg, default 0)")
+    p.add_argument("--amplitude", type=float, default=None, metavar="A",
+                   help="initial bending of every link (m, default 1e-4 of the chain length)")
+    p.add_argument("--dt-out", type=float, default=None, metavar="S",
+                   help="output interval (s, default duration/1000)")
+    p.add_argument("--stiffening", action="store_true",
+                   help="amm: geometric stiffening (second-order foreshortening of each link)")
+    p.add_argument("--gravity", type=float, default=0.0, metavar="G",
+                   help="amm: gravity along -y (m/s^2, default 0)")
+    p.add_argument("--joint-damping", type=float, default=0.0, metavar="C",
+                   help="amm: viscous damping of every joint (N m s/rad, default 0)")
+    p.add_argument("--modal-damping", type=float, default=0.0, metavar="Z",
+                   help="amm: damping ratio of every elastic mode (default 0)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="save the history (npz, csv, json) and a PNG there")
+    add_json_option(p)
+    p.set_defaults(func=run)
+
+
+def _text(hist: TimeHistory, payload: dict) -> str:
+    ch = payload["chain"]
+    angles = ", ".join(f"{t:g}" for t in ch["theta_deg"]) or "-"
+    drift = payload["energy_drift"]
+    lines = [f"# {hist.model} simulation of a {ch['n']}-link {ch['ends']} chain, "
+             f"theta = [{angles}] deg: {hist.status}",
+             "# settings: " + "; ".join(f"{k} = {v}" for k, v in hist.settings.items()),
+             f"t_final (s)    {payload['t_final']}",
+             f"tip_final (m)  {payload['tip_final']}",
+             f"energy_drift   {'-' if drift is None else f'{drift:.3e}'}",
+             f"steps          {payload.get('steps')}",
+             f"wall_s         {payload['wall_s']:.3f}"]
+    for k in ("nfev", "newton_iterations"):
+        if payload.get(k):
+            lines.append(f"{k:<18} {payload[k]}")
+    if "files" in payload:
+        lines.append(f"saved          {', '.join(payload['files'].values())}")
+    return "\n".join(lines)
+
+
+def run(args):
+    """Build the chain, run ``args.model`` and summarise (and save) the history."""
+    chain = chain_from_args(args)
+    hist = MODELS[args.model](args, chain)
+    payload = hist.summary()
+    if args.out:
+        payload["files"] = hist.save(args.out, stem=hist.model)
+        payload["files"]["png"] = hist.plot(os.path.join(args.out, f"{hist.model}.png"))
+    return payload, _text(hist, payload)
