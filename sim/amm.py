@@ -361,10 +361,15 @@ class AMMModel:
     def initial_coordinates(self, theta1: float = 0.0, rates=None, amplitude=None):
         """``(q0, qd0)`` for :func:`sim.initial.initial_state`'s rigid coast plus bending.
 
-        Each link's deflection, read from the shared initial state in the link's own frame
-        at the Gauss points of its modal integrals, is projected onto its modes by
-        mass-weighted least squares (``m eta = int rho psi w``); the joint rates come from
-        the links' absolute angular velocities; there is no elastic velocity.
+        Each link's deflection ``w`` from the shared initial state, read in the link's own
+        frame at the Gauss points of its modal integrals, is fitted by mass-weighted least
+        squares with a small frame rotation and the modes, ``w ~ delta x + psi . eta``: a
+        family orthogonal to the rigid rotation (pinned-free: ``int rho x psi = 0``) cannot
+        hold the rotation part of the shape, so the link frame turns by ``delta`` instead
+        (later links keep their absolute angles).  Rotating by ``delta`` rather than fitting
+        in the rotated frame leaves an O(A^2 / L) mismatch, the order of the axial shortening
+        the shared initial state leaves out.  Joint rates come from the links' absolute
+        angular velocities; there is no elastic velocity.
         """
         st = initial_state(self.chain, [it.x for it in self.integrals], theta1, rates, amplitude)
         q0 = np.zeros(self.nq)
@@ -374,11 +379,14 @@ class AMMModel:
             c, sn = math.cos(s["angle"]), math.sin(s["angle"])
             rel = s["pos"] - s["origin"]
             defl = -sn * rel[:, 0] + c * rel[:, 1]  # along the link frame's y axis
-            q0[self.theta_index[i]] = s["angle"] - prev_angle
+            basis = np.column_stack([it.x, joint_shapes(lm, it.x, 0)])
+            wts = np.sqrt(lm.link.rho * it.weights)
+            coef = np.linalg.lstsq(basis * wts[:, None], defl * wts, rcond=None)[0]
+            angle = s["angle"] + coef[0]
+            q0[self.theta_index[i]] = angle - prev_angle
+            q0[self.eta_index[i]] = coef[1:]
             qd0[self.theta_index[i]] = s["omega"] - prev_omega
-            rhs = (lm.link.rho * it.weights * defl) @ joint_shapes(lm, it.x, 0)
-            q0[self.eta_index[i]] = np.linalg.solve(it.m, rhs)
-            prev_angle, prev_omega = s["angle"], s["omega"]
+            prev_angle, prev_omega = angle, s["omega"]
         return q0, qd0
 
     def settings(self) -> dict:
