@@ -447,6 +447,8 @@ class AMMProblem(SecondOrderProblem):
                                if f is not None], dtype=int)
         self.f_idx = np.setdiff1d(np.arange(model.nq), self.p_idx)
         self.nq = self.f_idx.size
+        F, P = self.f_idx, self.p_idx
+        self._FF, self._FP, self._PF, self._PP = np.ix_(F, F), np.ix_(F, P), np.ix_(P, F), np.ix_(P, P)
         if self.nq == 0:
             raise ValueError("prescribed: nothing left to integrate")
         self.B = model.joint_map()
@@ -483,7 +485,10 @@ class AMMProblem(SecondOrderProblem):
                              f"got shape {tau.shape}")
         return self.B.T @ tau, tau
 
-    def _evaluate(self, t, qf, qdf):
+    def evaluate(self, t, qf, qdf):
+        """``(q, q', theta''_prescribed, M, f, Q_torques)`` of the whole chain at a state of
+        the free coordinates (the last evaluation is cached: an integrator asks for the
+        acceleration and the auxiliary rates at the same state)."""
         key = (t, qf.tobytes(), qdf.tobytes())
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
@@ -495,11 +500,10 @@ class AMMProblem(SecondOrderProblem):
         return val
 
     def mass_force(self, t, qf, qdf):
-        q, qd, thdd, M, f, _ = self._evaluate(t, qf, qdf)
+        q, qd, thdd, M, f, _ = self.evaluate(t, qf, qdf)
         if self.p_idx.size == 0:
             return M, f
-        F, P = self.f_idx, self.p_idx
-        return M[np.ix_(F, F)], f[F] - M[np.ix_(F, P)] @ thdd
+        return M[self._FF], f[self.f_idx] - M[self._FP] @ thdd
 
     def accel(self, t, qf, qdf):
         if self.p_idx.size == 0 and self.torque is None:
@@ -509,12 +513,11 @@ class AMMProblem(SecondOrderProblem):
 
     def drive_torques(self, t, qf, qdf, qddf):
         """Torques the drives apply to follow their profiles (n_prescribed,)."""
-        q, qd, thdd, M, f, _ = self._evaluate(t, qf, qdf)
-        P, F = self.p_idx, self.f_idx
-        return M[np.ix_(P, F)] @ qddf + M[np.ix_(P, P)] @ thdd - f[P]
+        q, qd, thdd, M, f, _ = self.evaluate(t, qf, qdf)
+        return M[self._PF] @ qddf + M[self._PP] @ thdd - f[self.p_idx]
 
     def aux_rates(self, t, qf, qdf):
-        q, qd, thdd, M, f, Qt = self._evaluate(t, qf, qdf)
+        q, qd, thdd, M, f, Qt = self.evaluate(t, qf, qdf)
         out = np.zeros(3)
         if Qt is not None:
             out[0] = Qt @ qd
@@ -617,30 +620,33 @@ def _history(model, problem, res, amplitude, theta1, rates, build_s):
     nt = res.t.size
     q = np.empty((nt, model.nq))
     qd = np.empty((nt, model.nq))
+    energy = np.empty(nt)
+    momentum = np.empty(nt)
+    tip = np.empty((nt, 2))
+    drive = np.empty((nt, problem.p_idx.size))
     for k in range(nt):
         q[k], qd[k], _ = problem.full_state(res.t[k], res.q[k], res.qd[k])
-    energy = np.array([model.energy(q[k], qd[k]) for k in range(nt)])
-    tip = np.array([model.tip(q[k]) for k in range(nt)]).reshape(nt, 2)
-    ang = q[:, model.theta_index]
-    signals = {"eta": q[:, np.concatenate(model.eta_index)],
-               "angular_momentum": np.array([model.angular_momentum(q[k], qd[k])
-                                             for k in range(nt)])}
+        # one evaluation per sample serves energy, momentum and the drive torques
+        M, f = problem.mass_force(res.t[k], res.q[k], res.qd[k])
+        Mfull = problem.evaluate(res.t[k], res.q[k], res.qd[k])[3]
+        energy[k] = 0.5 * qd[k] @ Mfull @ qd[k] + model.potential_energy(q[k])
+        momentum[k] = Mfull[0] @ qd[k]
+        tip[k] = model.tip(q[k])
+        if problem.p_idx.size:
+            drive[k] = problem.drive_torques(res.t[k], res.q[k], res.qd[k], np.linalg.solve(M, f))
+    signals = {"eta": q[:, np.concatenate(model.eta_index)], "angular_momentum": momentum}
     if problem.naux:
         for j, name in enumerate(AMMProblem.AUX):
             signals[name] = res.aux[:, j]
     if problem.p_idx.size:
-        signals["drive_torque"] = np.array([
-            problem.drive_torques(res.t[k], res.q[k], res.qd[k],
-                                  np.linalg.solve(*problem.mass_force(res.t[k], res.q[k],
-                                                                      res.qd[k])))
-            for k in range(nt)]).reshape(nt, -1)
+        signals["drive_torque"] = drive
     settings = {**model.settings(), "integrator": res.stats.get("method"),
                 "amplitude": amplitude, "theta1": theta1,
                 "rates": None if rates is None else np.asarray(rates, float).ravel().tolist(),
                 "prescribed": [f is not None for f in problem.prescribed],
                 "torque": problem.torque is not None}
     hist = TimeHistory(chain=model.chain, model="amm", settings=settings, t=res.t,
-                       joint_angles=ang, tip=tip, energy=energy, q=q, qd=qd, signals=signals,
-                       stats={**res.stats, "build_s": build_s}, status=res.status)
+                       joint_angles=q[:, model.theta_index], tip=tip, energy=energy, q=q, qd=qd,
+                       signals=signals, stats={**res.stats, "build_s": build_s}, status=res.status)
     hist.stats["energy_drift"] = hist.energy_drift()
     return hist

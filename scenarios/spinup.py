@@ -1,0 +1,188 @@
+"""Spin-up of a flexible beam (Kane, Ryan & Banerjee 1987): why fast articulation needs
+geometric stiffening.
+
+One link, L = 10 m, EI = 1.4e4 N m^2, rho A = 1.2 kg/m (EA = 2.8e7 N where a model needs it),
+clamped to a hub whose angle follows
+
+    theta(t) = (Ws/Ts) (t^2/2 + (Ts/2 pi)^2 (cos(2 pi t/Ts) - 1))   for t < Ts = 15 s,
+    theta(t) = Ws (t - Ts/2)                                        afterwards, Ws = 6 rad/s.
+
+The first bending frequency of the beam, 3.80 rad/s, is below the final spin rate, so a model
+without geometric stiffening (the centrifugal tension) softens to instability: its modal
+stiffness omega_j^2 - Omega^2 turns negative and the tip deflection grows like
+``exp(sqrt(Ws^2 - omega_1^2) t)``.  With the second-order foreshortening of the link
+(``stiffening=True``) the deflection stays bounded and peaks during the spin-up.
+
+The tip deflection is the tip's transverse coordinate in the hub frame (rotating with
+theta(t), x along the clamped root): negative = lagging behind the rotation.
+
+Run ``python -m scenarios.spinup [--out DIR]``: it simulates the assumed-modes model with and
+without stiffening (and the Exudyn ANCF reference when ``sim.exudyn_ancf`` is available),
+prints the peaks and writes ``spinup.csv`` and ``spinup.png``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import sys
+
+import numpy as np
+
+from sim.amm import simulate
+from truth.chain import Chain, Link
+
+#: Kane, Ryan & Banerjee's beam.
+LINK = Link(length=10.0, rho=1.2, EI=1.4e4)
+#: Axial stiffness (N) for the models that are not axially rigid.
+EA = 2.8e7
+#: Final spin rate (rad/s) and spin-up time (s).
+WS, TS = 6.0, 15.0
+
+
+def hub_angle(t, ws: float = WS, ts: float = TS):
+    """Hub angle, rate and acceleration at time(s) ``t`` (rad, rad/s, rad/s^2)."""
+    t = np.asarray(t, dtype=float)
+    c = 2.0 * math.pi / ts
+    up = t < ts
+    th = np.where(up, ws / ts * (t * t / 2 + (ts / (2 * math.pi)) ** 2 * (np.cos(c * t) - 1.0)),
+                  ws * (t - ts / 2))
+    thd = np.where(up, ws / ts * (t - np.sin(c * t) / c), ws)
+    thdd = np.where(up, ws / ts * (1.0 - np.cos(c * t)), 0.0)
+    if th.ndim == 0:
+        return float(th), float(thd), float(thdd)
+    return th, thd, thdd
+
+
+def chain() -> Chain:
+    """The single pinned-free link (its root is then clamped to the driven hub)."""
+    return Chain((LINK,), "pinned", "free")
+
+
+def run_amm(stiffening: bool, *, modes: int = 5, duration: float = 20.0,
+            integrator: str = "generalized-alpha", step: float | None = 1e-3,
+            dt_out: float = 1e-2, **kwargs):
+    """The assumed-modes beam on the driven hub (clamped-free modes: the hub holds the root).
+
+    Returns
+    -------
+    TimeHistory
+        with ``signals["tip_deflection"]`` (m, hub frame, negative = lagging).
+    """
+    hist = simulate(chain(), basis="clamped-free", modes=modes, prescribed=[hub_angle],
+                    stiffening=stiffening, amplitude=0.0, duration=duration,
+                    integrator=integrator, step=step, dt_out=dt_out, **kwargs)
+    hist.signals["tip_deflection"] = tip_deflection(hist.t, hist.tip)
+    return hist
+
+
+def tip_deflection(t, tip) -> np.ndarray:
+    """Transverse tip coordinate in the hub frame (m) from ground-frame tip positions."""
+    th = hub_angle(np.asarray(t))[0]
+    tip = np.asarray(tip, dtype=float)
+    return -np.sin(th) * tip[:, 0] + np.cos(th) * tip[:, 1]
+
+
+def peak(t, w) -> tuple[float, float]:
+    """Most negative deflection and its time, refined by a parabola through three samples."""
+    t = np.asarray(t, dtype=float)
+    w = np.asarray(w, dtype=float)
+    k = int(np.argmin(w))
+    if k == 0 or k == w.size - 1:
+        return float(w[k]), float(t[k])
+    y0, y1, y2 = w[k - 1:k + 2]
+    den = y0 - 2 * y1 + y2
+    s = 0.5 * (y0 - y2) / den if den != 0 else 0.0
+    return float(y1 - 0.25 * (y0 - y2) * s), float(t[k] + s * (t[k + 1] - t[k]))
+
+
+def ancf_available() -> bool:
+    try:
+        import sim.exudyn_ancf  # noqa: F401
+    except ModuleNotFoundError as exc:
+        if exc.name == "sim.exudyn_ancf":
+            return False
+        raise
+    return True
+
+
+def run_ancf(**kwargs):
+    """The Exudyn ANCF reference (needs :mod:`sim.exudyn_ancf`)."""
+    raise NotImplementedError("the ANCF spin-up reference is added once sim.exudyn_ancf lands")
+
+
+def write_csv(path, columns: dict) -> str:
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    names = list(columns)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        w.writerows(np.column_stack([np.asarray(columns[n], float) for n in names]).tolist())
+    return path
+
+
+def plot(path, curves: dict, title: str) -> str:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for name, (t, w) in curves.items():
+        ax[0].plot(t, w, label=name)
+        if "no stiffening" not in name:
+            ax[1].plot(t, w, label=name)
+    ax[0].set_ylim(-3, 3)
+    ax[0].set_ylabel("tip deflection (m)")
+    ax[0].legend(fontsize=8, loc="lower left")
+    ax[1].set_ylabel("tip deflection (m)")
+    ax[1].set_xlabel("t (s)")
+    ax[1].legend(fontsize=8, loc="lower right")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m scenarios.spinup", description=__doc__.splitlines()[0])
+    p.add_argument("--out", default="results/spinup", metavar="DIR", help="output directory")
+    p.add_argument("--duration", type=float, default=20.0, metavar="S")
+    p.add_argument("--modes", type=int, default=5, metavar="N")
+    p.add_argument("--step", type=float, default=1e-3, metavar="H")
+    p.add_argument("--elements", type=int, default=16, metavar="n", help="ANCF elements")
+    p.add_argument("--no-ancf", action="store_true", help="skip the Exudyn ANCF reference")
+    args = p.parse_args(argv)
+    curves, rows = {}, []
+    for stiff in (True, False):
+        h = run_amm(stiff, modes=args.modes, duration=args.duration, step=args.step)
+        name = f"amm N={args.modes}" + (" stiffening" if stiff else " no stiffening")
+        curves[name] = (h.t, h.signals["tip_deflection"])
+        w, tw = peak(h.t, h.signals["tip_deflection"])
+        rows.append((name, w, tw, float(np.max(np.abs(h.signals["tip_deflection"]))),
+                     h.stats["wall_s"], h.status))
+    if not args.no_ancf and ancf_available():
+        a = run_ancf(elements=args.elements, duration=args.duration, step=args.step)
+        name = f"ancf {args.elements} el."
+        curves[name] = (a.t, a.signals["tip_deflection"])
+        w, tw = peak(a.t, a.signals["tip_deflection"])
+        rows.append((name, w, tw, float(np.max(np.abs(a.signals["tip_deflection"]))),
+                     a.stats["wall_s"], a.status))
+    print(f"{'model':<28} {'peak (m)':>10} {'at (s)':>8} {'max |w| (m)':>12} {'wall (s)':>9}  status")
+    for name, w, tw, mx, wall, status in rows:
+        print(f"{name:<28} {w:>10.5f} {tw:>8.3f} {mx:>12.4g} {wall:>9.2f}  {status}")
+    cols = {}
+    for name, (t, w) in curves.items():
+        key = name.replace(" ", "_").replace("=", "").replace(".", "")
+        cols[f"t_{key}"], cols[f"w_{key}"] = t, w
+    n = min(len(v) for v in cols.values())
+    csv_path = write_csv(os.path.join(args.out, "spinup.csv"), {k: v[:n] for k, v in cols.items()})
+    png = plot(os.path.join(args.out, "spinup.png"), curves,
+               "Spin-up (Kane, Ryan & Banerjee 1987): tip deflection in the hub frame")
+    print(f"wrote {csv_path}, {png}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
