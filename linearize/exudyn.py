@@ -1,0 +1,122 @@
+"""Natural frequencies of the Exudyn models (ANCF cables, floating frame) of a chain.
+
+``mbs.ComputeODE2Eigenvalues`` linearizes the assembled system about its initial state (the
+undeformed chain at rest): mass matrix and the ODE2 Jacobian (analytic in both models), and,
+with ``ignoreAlgebraicEquations=False``, projects both onto the null space of the constraint
+Jacobian (dense SVD), which removes the pins.  It returns omega^2 of the constrained system,
+signed here (``useAbsoluteValues=False``) so that an indefinite model shows.
+
+Rigid modes are told apart by :func:`linearize.modal.split_rigid` with a tighter threshold
+than its default: ``|omega^2| <= RIGID_RTOL * max|omega^2|``, ``RIGID_RTOL = 100 eps``.  The
+default (``1e3 eps`` times the matrix size) is sized for a generic dense solve; here the
+spectrum's top is the stiff axial modes of the ANCF cable (max omega^2 ~ 1e13 at
+EA = 1e9 EI/L^2, 16 elements), so it would put the threshold above the first bending
+frequency.  The Jacobians are analytic, and the rigid modes were measured at
+``|omega^2| <= 6e-17 max|omega^2|`` in every chain tried (pinned/free ends, 2-3 links,
+EA ratios 1e6..1e10), so 100 eps leaves a margin of 4 on one side and of >= 1e5 on the other.
+The count found is returned with the truth's count (``expected_zero_modes``) beside it.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from linearize.modal import ModalResult, split_rigid
+from sim import exudyn_ancf, exudyn_ffrf
+from truth.chain import Chain
+from truth.solve import natural_frequencies
+
+#: Relative rigid-mode threshold (of the largest |omega^2|); see the module docstring.
+RIGID_RTOL = 100 * np.finfo(float).eps
+
+MODELS = ("ancf", "ffrf")
+
+
+def omega_squared(system) -> np.ndarray:
+    """Signed omega^2 of an assembled Exudyn system, constraints projected out, ascending."""
+    w2, _ = system.mbs.ComputeODE2Eigenvalues(useAbsoluteValues=False,
+                                             ignoreAlgebraicEquations=False)
+    return np.sort(np.asarray(w2, dtype=float))
+
+
+def expected_zero_modes(chain: Chain) -> int:
+    """The truth's count of zero-frequency modes (n pinned-free, n + 2 free-free...)."""
+    return natural_frequencies(chain, count=1).zero_modes
+
+
+def _result(system, chain, model, settings, t_solve, count):
+    w2 = omega_squared(system)
+    wall_solve = time.perf_counter() - t_solve
+    freqs, zero = split_rigid(w2, rtol=RIGID_RTOL)
+    if count is not None:
+        freqs = freqs[:count]
+    settings = dict(settings)
+    settings.update({"rigid_rtol": RIGID_RTOL, "coordinates": int(system.mbs.systemData.ODE2Size())})
+    return ModalResult(chain=chain, model=model, settings=settings, frequencies=freqs,
+                       zero_modes=zero, expected_zero_modes=expected_zero_modes(chain),
+                       wall_s={"build": system.wall_build, "solve": wall_solve})
+
+
+def linearize_ancf(chain: Chain, *, elements: int = exudyn_ancf.DEFAULT_ELEMENTS,
+                   ea_ratio: float = exudyn_ancf.DEFAULT_EA_RATIO,
+                   count: int | None = None) -> ModalResult:
+    """Frequencies of the ANCF chain at rest.
+
+    Parameters
+    ----------
+    chain : Chain
+    elements : int
+        ANCF elements per link.
+    ea_ratio : float
+        Axial stiffness as a multiple of EI / L^2 (default 1e9: see :mod:`sim.exudyn_ancf`).
+    count : int, optional
+        Keep only the lowest ``count`` elastic frequencies (all by default).
+
+    Returns
+    -------
+    ModalResult
+        ``model="ancf"``, settings ``elements``, ``ea_ratio``; ``wall_s`` build and solve.
+    """
+    model = exudyn_ancf.AncfModel(chain, elements=elements, ea_ratio=ea_ratio)
+    system = exudyn_ancf.build(model)
+    t0 = time.perf_counter()
+    return _result(system, chain, "ancf", model.settings(), t0, count)
+
+
+def linearize_ffrf(chain: Chain, *, modes: int = exudyn_ffrf.DEFAULT_MODES,
+                   basis: str = exudyn_ffrf.DEFAULT_BASIS,
+                   fe_elements: int = exudyn_ffrf.DEFAULT_FE_ELEMENTS,
+                   count: int | None = None) -> ModalResult:
+    """Frequencies of the floating-frame chain at rest.
+
+    Parameters
+    ----------
+    chain : Chain
+    modes : int
+        Elastic modes per link.
+    basis : str
+        Mode family (:data:`sim.exudyn_ffrf.BASES`), or one per link comma-separated.
+    fe_elements : int
+        Hermite beam elements per link that carry the mode shapes (clamped-free basis).
+    count : int, optional
+        Keep only the lowest ``count`` elastic frequencies.
+
+    Returns
+    -------
+    ModalResult
+        ``model="ffrf"``, settings ``modes``, ``basis``, ``fe_elements``.
+    """
+    model = exudyn_ffrf.FfrfModel(chain, modes=modes, basis=basis, fe_elements=fe_elements)
+    system = exudyn_ffrf.build(model)
+    t0 = time.perf_counter()
+    return _result(system, chain, "ffrf", model.settings(), t0, count)
+
+
+def linearize(chain: Chain, model: str = "ancf", **options) -> ModalResult:
+    """Dispatch to :func:`linearize_ancf` or :func:`linearize_ffrf` by ``model``."""
+    if model == "ancf":
+        return linearize_ancf(chain, **options)
+    if model == "ffrf":
+        return linearize_ffrf(chain, **options)
+    raise ValueError(f"model must be one of {MODELS}, got {model!r}")

@@ -1,0 +1,544 @@
+"""The chain as Exudyn floating-frame bodies: one ``ObjectFFRFreducedOrder`` per link, in the plane.
+
+Exudyn has no planar floating-frame object, and this model needs no mesher.  Each link is
+
+* a *line of mesh nodes* on its undeformed axis (body frame x): node 0 at x = 0 and node 1
+  at x = L carry the pins (and the tip mass), then ``GAUSS_POINTS`` Gauss-Legendre points
+  in each of ``fe_elements`` equal intervals;
+* a diagonal nodal mass matrix: ``rho * weight`` at every Gauss point (zero at the end
+  nodes, the tip mass at node 1 of the last link).  A cubic-Hermite displacement field is
+  cubic per interval, so 4 points integrate ``int rho |v|^2 dx`` exactly: the floating-
+  frame inertia terms Exudyn derives from this point set (total mass, first and second
+  moments, mode-rigid coupling) are those of the Euler-Bernoulli link, with the
+  consistent-mass kinetic energy of the shapes below;
+* a mode basis of transverse shapes in the body frame (body y; axial and z parts zero, so
+  the link is axially rigid, as in the truth), handed with mass and (zero) nodal stiffness to
+  ``FEMinterface``; ``ObjectFFRFreducedOrderInterface(...).AddObjectFFRFreducedOrder`` forms
+  the floating-frame terms.  The strain energy of the shapes lives in the beam's curvature,
+  which a set of translational nodes cannot carry, so the reduced stiffness is set from the
+  beam model directly: ``Phi' K_beam Phi`` (:func:`link_basis`).
+
+Mode families per link (``basis``), N = ``modes`` elastic shapes each:
+
+``clamped-free-static`` (default)
+    N - 1 clamped-free (cantilever) eigenmodes plus the static tip-deflection mode (the
+    deflection under a transverse tip force), re-diagonalised by a Rayleigh-Ritz solve in
+    their span (same space, M-orthonormal and K-orthogonal).  The frame is the root tangent
+    (w(0) = w'(0) = 0), as in :mod:`sim.initial`, whose initial bend is exactly this static
+    shape.
+``clamped-free``, ``pinned-free``, ``mass-augmented``, ``free-free``
+    The native model's assumed-mode families (:data:`FAMILIES`, the names of
+    ``sim.modes``): eigenmodes of the link with those end conditions, rigid modes dropped;
+    ``mass-augmented`` is pinned-free with a tip mass equal to the mass outboard of the link.
+
+The shapes are computed from ``fe_elements`` cubic-Hermite beam elements per link
+(:func:`link_beam_matrices`); their error falls as h^4 and is far below the modal
+truncation error at the default 32 elements.
+
+The frame node is a ``NodeRigidBodyRxyz``; its z translation and x, y rotations are held
+by ``CoordinateConstraint``s, so each link keeps 3 rigid coordinates (x, y and the angle
+about z, which has no Tait-Bryan singularity while the other two are zero).  Pins are
+``ObjectJointRevolute2D`` between ``MarkerSuperElementPosition`` markers on single mesh
+nodes (end nodes 0 and 1), ground pins to a ground ``MarkerBodyPosition``.  Joint angles are
+the frame angles: theta_1 = frame 1 from the ground x axis, theta_i = frame i minus frame
+i-1.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+
+from sim import exudyn_run as run
+from sim.history import TimeHistory
+from sim.initial import default_amplitude, initial_state
+from truth.chain import Chain, Link
+
+#: The native model's assumed-mode families (names as in ``sim.modes``).
+FAMILIES = ("clamped-free", "pinned-free", "mass-augmented", "free-free")
+#: Every basis the floating-frame model takes.
+BASES = ("clamped-free-static",) + FAMILIES
+DEFAULT_BASIS = "clamped-free-static"
+#: Default elastic shapes per link (first six chain frequencies within 3e-4 of the truth).
+DEFAULT_MODES = 8
+#: Default Hermite beam elements per link that carry the shapes.
+DEFAULT_FE_ELEMENTS = 32
+#: Gauss-Legendre mesh nodes per beam element (exact for the cubic field's kinetic energy).
+GAUSS_POINTS = 4
+#: Rigid motions each family leaves to its frame: (transverse translation, rotation).
+_FRAME_FREEDOM = {"clamped-free-static": (False, False), "clamped-free": (False, False),
+                  "pinned-free": (False, True), "mass-augmented": (False, True),
+                  "free-free": (True, True)}
+#: Rigid modes of the link with the family's end conditions (dropped from the eigenmodes).
+_RIGID_MODES = {"clamped-free": 0, "pinned-free": 1, "mass-augmented": 1, "free-free": 2}
+
+
+def hermite_beam_matrices(length: float, rho: float, EI: float):
+    """Consistent mass and bending stiffness of one cubic-Hermite element, DOFs [w1, w1', w2, w2']."""
+    h = float(length)
+    M = rho * h / 420.0 * np.array([[156.0, 22.0 * h, 54.0, -13.0 * h],
+                                    [22.0 * h, 4.0 * h * h, 13.0 * h, -3.0 * h * h],
+                                    [54.0, 13.0 * h, 156.0, -22.0 * h],
+                                    [-13.0 * h, -3.0 * h * h, -22.0 * h, 4.0 * h * h]])
+    K = EI / h ** 3 * np.array([[12.0, 6.0 * h, -12.0, 6.0 * h],
+                                [6.0 * h, 4.0 * h * h, -6.0 * h, 2.0 * h * h],
+                                [-12.0, -6.0 * h, 12.0, -6.0 * h],
+                                [6.0 * h, 2.0 * h * h, -6.0 * h, 4.0 * h * h]])
+    return M, K
+
+
+def link_beam_matrices(link: Link, elements: int):
+    """Assembled bending M, K of one link on nodal DOFs ``[w_0, w'_0, ..., w_E, w'_E]``."""
+    E = run.check_positive_int("fe_elements", elements)
+    Me, Ke = hermite_beam_matrices(link.length / E, link.rho, link.EI)
+    nd = 2 * (E + 1)
+    M, K = np.zeros((nd, nd)), np.zeros((nd, nd))
+    for k in range(E):
+        s = slice(2 * k, 2 * k + 4)
+        M[s, s] += Me
+        K[s, s] += Ke
+    return M, K
+
+
+def hermite_shapes(xi, h: float) -> np.ndarray:
+    """Cubic Hermite shape functions at local xi in [0, 1] of an element of length h, (len, 4)."""
+    xi = np.asarray(xi, dtype=float)
+    return np.stack([1 - 3 * xi ** 2 + 2 * xi ** 3, h * (xi - 2 * xi ** 2 + xi ** 3),
+                     3 * xi ** 2 - 2 * xi ** 3, h * (xi ** 3 - xi ** 2)], axis=-1)
+
+
+def parse_basis(basis, n: int) -> tuple[str, ...]:
+    """One family per link from ``"fam"``, ``"fam1,fam2,..."`` or a sequence."""
+    if isinstance(basis, str):
+        names = [b.strip() for b in basis.split(",")]
+    else:
+        names = [str(b) for b in basis]
+    if len(names) == 1:
+        names = names * n
+    if len(names) != n:
+        raise ValueError(f"basis: give one family or one per link ({n}), got {len(names)}")
+    for b in names:
+        if b not in BASES:
+            raise ValueError(f"basis must be one of {', '.join(BASES)}; got {b!r}")
+    return tuple(names)
+
+
+@dataclass(frozen=True)
+class LinkBasis:
+    """The shapes of one floating-frame link on its mesh nodes.
+
+    Attributes
+    ----------
+    family : str
+    x : ndarray (nn,)
+        Axial coordinates of the mesh nodes: 0 and L first, then the Gauss points.
+    mass : ndarray (nn,)
+        Nodal point masses (zero at the end nodes unless a tip mass sits at x = L).
+    shapes : ndarray (nn, N)
+        Transverse (body-y) displacement of each node in each shape.
+    stiffness : ndarray (N, N)
+        Reduced stiffness ``int EI phi_i'' phi_j'' dx`` (beam model).
+    frame_freedom : (bool, bool)
+        Whether the family leaves a transverse translation / a rotation of the link to its
+        frame (used to place the frame when fitting an initial shape).
+    """
+
+    family: str
+    x: np.ndarray
+    mass: np.ndarray
+    shapes: np.ndarray
+    stiffness: np.ndarray
+    frame_freedom: tuple
+
+    @property
+    def modes(self) -> int:
+        return self.shapes.shape[1]
+
+
+def _fe_shapes(family: str, link: Link, modes: int, fe_elements: int, aug_mass: float):
+    """Nodal-DOF shapes Phi (2(E+1), N) of a family, the beam's K, from Hermite elements."""
+    M, K = link_beam_matrices(link, fe_elements)
+    nd = M.shape[0]
+    Ms = M.copy()
+    Ms[-2, -2] += aug_mass  # augmentation mass at x = L (shape definition only)
+    fixed = {"clamped-free-static": [0, 1], "clamped-free": [0, 1], "pinned-free": [0],
+             "mass-augmented": [0], "free-free": []}[family]
+    free = np.setdiff1d(np.arange(nd), fixed)
+    n_dof = len(free)
+    n_eig = modes - 1 if family == "clamped-free-static" else modes
+    rigid = 0 if family == "clamped-free-static" else _RIGID_MODES[family]
+    if n_eig + rigid > n_dof:
+        raise ValueError(f"modes: {modes} shapes of family {family!r} need more than "
+                         f"fe_elements = {fe_elements} beam elements per link")
+    Mf, Kf = Ms[np.ix_(free, free)], K[np.ix_(free, free)]
+    w2, V = scipy.linalg.eigh(Kf, Mf)
+    Phi = np.zeros((nd, modes))
+    Phi[free, :n_eig] = V[:, rigid:rigid + n_eig]
+    if family == "clamped-free-static":
+        f = np.zeros(n_dof)
+        f[list(free).index(nd - 2)] = 1.0  # unit transverse tip force
+        Phi[free, modes - 1] = np.linalg.solve(Kf, f)
+        # Rayleigh-Ritz in the span: same space, M-orthonormal and K-orthogonal shapes.
+        _, Q = scipy.linalg.eigh(Phi.T @ K @ Phi, Phi.T @ Ms @ Phi)
+        Phi = Phi @ Q
+    return Phi, K
+
+
+def link_basis(link: Link, family: str, modes: int, fe_elements: int = DEFAULT_FE_ELEMENTS,
+               aug_mass: float = 0.0, tip_mass: float = 0.0) -> LinkBasis:
+    """The mesh nodes, nodal masses, shapes and reduced stiffness of one link.
+
+    Parameters
+    ----------
+    link : Link
+    family : str
+        One of :data:`BASES`.
+    modes : int
+        Elastic shapes N (>= 1; >= 2 for ``clamped-free-static`` is not required: N = 1
+        is the static mode alone).
+    fe_elements : int
+        Hermite beam elements that carry the shapes.
+    aug_mass : float
+        Tip mass that defines the ``mass-augmented`` shapes (ignored by other families).
+    tip_mass : float
+        Physical point mass at x = L (the chain's tip mass, on the last link).
+    """
+    if family not in BASES:
+        raise ValueError(f"basis must be one of {', '.join(BASES)}; got {family!r}")
+    modes = run.check_positive_int("modes (per link)", modes)
+    E = run.check_positive_int("fe_elements", fe_elements)
+    Phi, K = _fe_shapes(family, link, modes, E, aug_mass if family == "mass-augmented" else 0.0)
+    h = link.length / E
+    gx, gw = np.polynomial.legendre.leggauss(GAUSS_POINTS)
+    xi = 0.5 * (gx + 1.0)
+    N = hermite_shapes(xi, h)  # (G, 4)
+    gauss = np.einsum("gd,edn->egn", N,
+                      np.stack([Phi[2 * k:2 * k + 4] for k in range(E)]))  # (E, G, N)
+    x = np.concatenate([[0.0, link.length], (np.arange(E)[:, None] * h + xi[None, :] * h).ravel()])
+    mass = np.concatenate([[0.0, float(tip_mass)], np.tile(0.5 * h * link.rho * gw, E)])
+    shapes = np.vstack([Phi[0], Phi[-2], gauss.reshape(-1, modes)])
+    return LinkBasis(family=family, x=x, mass=mass, shapes=shapes, stiffness=Phi.T @ K @ Phi,
+                     frame_freedom=_FRAME_FREEDOM[family])
+
+
+@dataclass(frozen=True)
+class FfrfModel:
+    """A floating-frame model of a chain.
+
+    Parameters
+    ----------
+    chain : Chain
+    modes : int
+        Elastic shapes per link (>= 1).
+    basis : str or sequence of str
+        A family of :data:`BASES`, or one per link (``"fam1,fam2"``).
+    fe_elements : int
+        Hermite beam elements per link that carry the shapes.
+    """
+
+    chain: Chain
+    modes: int = DEFAULT_MODES
+    basis: str = DEFAULT_BASIS
+    fe_elements: int = DEFAULT_FE_ELEMENTS
+
+    def __post_init__(self):
+        if not isinstance(self.chain, Chain):
+            raise ValueError(f"chain must be a truth.chain.Chain, got {type(self.chain).__name__}")
+        object.__setattr__(self, "modes", run.check_positive_int("modes (per link)", self.modes))
+        object.__setattr__(self, "fe_elements", run.check_positive_int("fe_elements", self.fe_elements))
+        families = parse_basis(self.basis, self.chain.n)
+        object.__setattr__(self, "basis", ",".join(families) if len(set(families)) > 1 else families[0])
+
+    @property
+    def families(self) -> tuple[str, ...]:
+        return parse_basis(self.basis, self.chain.n)
+
+    def link_bases(self) -> list[LinkBasis]:
+        c = self.chain
+        return [link_basis(lk, fam, self.modes, self.fe_elements, aug_mass=c.outboard_mass(i),
+                           tip_mass=c.tip_mass if i == c.n - 1 else 0.0)
+                for i, (lk, fam) in enumerate(zip(c.links, self.families))]
+
+    def settings(self) -> dict:
+        return {"modes": self.modes, "basis": self.basis, "fe_elements": self.fe_elements}
+
+
+@dataclass(frozen=True)
+class FfrfState:
+    """Frame poses and rates and modal coordinates of every link.
+
+    ``frames[i] = (x, y, angle)`` of frame i, ``frame_rates[i] = (vx, vy, omega)``,
+    ``modal[i]`` the (N,) modal coordinates (their rates are zero: no elastic velocity).
+    """
+
+    frames: tuple
+    frame_rates: tuple
+    modal: tuple
+    theta1: float = 0.0
+    rates: tuple = ()
+    amplitude: float = 0.0
+
+
+def _perp(v):
+    return np.array([-v[1], v[0]])
+
+
+def _rot(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s], [s, c]])
+
+
+def initial_coordinates(model: FfrfModel, bases=None, theta1: float = 0.0, rates=None,
+                        amplitude: float | None = None) -> FfrfState:
+    """Map :func:`sim.initial.initial_state` onto frames and modal coordinates.
+
+    Each link's bend ``w_i`` (read from the initial state in the link's own frame) is fitted
+    by mass-weighted least squares on the mesh nodes with the link's shapes plus the rigid
+    motions its family leaves to the frame (a rotation for pinned-free and mass-augmented,
+    a rotation and a transverse shift for free-free); the frame takes the rigid part and the
+    link's x = 0 node sits on its inboard joint.  Link i+1's joint is where the *fitted*
+    link i puts its tip, so the pins hold exactly at t = 0.  For the default basis the fit
+    is exact (its static mode is the initial shape), so the state is that of
+    :mod:`sim.initial` to round-off; other bases differ from it by their truncation
+    residual.  Velocities: each link rotates rigidly about its inboard joint at
+    Omega_i = theta_1' + ... + theta_i'; modal rates zero.
+    """
+    chain = model.chain
+    bases = model.link_bases() if bases is None else bases
+    if amplitude is None:
+        amplitude = default_amplitude(chain)
+    st = initial_state(chain, [b.x for b in bases], theta1=float(theta1), rates=rates,
+                       amplitude=amplitude)
+    joint = np.zeros(2)
+    v_joint = np.zeros(2)
+    frames, frame_rates, modal = [], [], []
+    for i, (lk, b) in enumerate(zip(chain.links, bases)):
+        a = st[i]["angle"]
+        Om = st[i]["omega"]
+        local = (st[i]["pos"] - st[i]["origin"]) @ _rot(a)  # rows: (x, w) in link frame
+        w = local[:, 1]
+        shift, turn = b.frame_freedom
+        cols = [b.shapes] + ([np.ones((len(b.x), 1))] if shift else []) \
+            + ([b.x[:, None]] if turn else [])
+        A = np.hstack(cols)
+        sw = np.sqrt(b.mass)
+        coef = np.linalg.lstsq(A * sw[:, None], w * sw, rcond=None)[0]
+        q = coef[:b.modes]
+        delta = coef[-1] if turn else 0.0
+        ang = a + delta
+        R = _rot(ang)
+        u0, uL = b.shapes[0] @ q, b.shapes[1] @ q
+        origin = joint - R @ np.array([0.0, u0])          # node x = 0 on the joint
+        tip = origin + R @ np.array([lk.length, uL])
+        frames.append((float(origin[0]), float(origin[1]), float(ang)))
+        v_origin = v_joint + Om * _perp(origin - joint)
+        frame_rates.append((float(v_origin[0]), float(v_origin[1]), float(Om)))
+        modal.append(q)
+        v_joint = v_joint + Om * _perp(tip - joint)
+        joint = tip
+    r_rates = tuple(np.zeros(chain.n) if rates is None else np.asarray(rates, float).ravel())
+    return FfrfState(tuple(frames), tuple(frame_rates), tuple(modal), float(theta1), r_rates,
+                     float(amplitude))
+
+
+def reference_state(model: FfrfModel, bases=None) -> FfrfState:
+    """The undeformed chain at rest, link 1 along x: the linearization point."""
+    return initial_coordinates(model, bases, theta1=0.0, rates=None, amplitude=0.0)
+
+
+def _add_link(mbs, ii, basis: LinkBasis, frame, frame_rate, q0):
+    """One ObjectFFRFreducedOrder from a LinkBasis, through FEMinterface."""
+    from exudyn.FEM import FEMinterface, ObjectFFRFreducedOrderInterface
+
+    nn = len(basis.x)
+    fem = FEMinterface()
+    fem.nodes = {"Position": np.column_stack([basis.x, np.zeros(nn), np.zeros(nn)])}
+    fem.massMatrix = scipy.sparse.csr_matrix(scipy.sparse.diags(np.repeat(basis.mass, 3)))
+    fem.stiffnessMatrix = scipy.sparse.csr_matrix((3 * nn, 3 * nn))
+    psi = np.zeros((3 * nn, basis.modes))
+    psi[1::3, :] = basis.shapes
+    fem.modeBasis = {"matrix": psi, "type": "NormalModes"}
+    cms = ObjectFFRFreducedOrderInterface(fem, rigidBodyNodeType="NodeType.RotationRxyz",
+                                          roundMassMatrix=0.0, roundStiffnessMatrix=0.0)
+    cms.stiffnessMatrixReduced = basis.stiffness
+    x, y, ang = frame
+    c, s = math.cos(ang), math.sin(ang)
+    out = cms.AddObjectFFRFreducedOrder(mbs, positionRef=[x, y, 0.0],
+                                        rotationMatrixRef=[[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+                                        initialVelocity=[frame_rate[0], frame_rate[1], 0.0],
+                                        initialAngularVelocity=[0.0, 0.0, frame_rate[2]])
+    if np.any(q0):
+        mbs.SetNodeParameter(out["nGenericODE2"], "initialCoordinates", list(map(float, q0)))
+    return out
+
+
+def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = False,
+          bases=None) -> run.ExudynSystem:
+    """A fresh, assembled Exudyn system of the floating-frame chain.
+
+    Parameters
+    ----------
+    model : FfrfModel
+    state : FfrfState, optional
+        Frames and modal coordinates; default the undeformed chain at rest.  The values go
+        into the node items, so re-assembling does not reset them.
+    sensors : bool
+        Add the sensors :func:`simulate` reads (tip position, frame and modal coordinates
+        and rates, kinetic and potential energy of every link).
+    bases : list of LinkBasis, optional
+        Precomputed ``model.link_bases()``.
+    """
+    exu, ii = run.import_exudyn()
+    t0 = time.perf_counter()
+    chain = model.chain
+    bases = model.link_bases() if bases is None else bases
+    state = reference_state(model, bases) if state is None else state
+    SC, mbs = run.new_system()
+    ground = mbs.AddObject(ii.ObjectGround())
+    gnode = mbs.AddNode(ii.NodePointGround())
+    m_ground_coord = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=0))
+    links = []
+    for i, b in enumerate(bases):
+        d = _add_link(mbs, ii, b, state.frames[i], state.frame_rates[i], state.modal[i])
+        for c in (2, 3, 4):  # z, rotation about x, rotation about y: out of plane
+            m = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=d["nRigidBody"], coordinate=c))
+            mbs.AddObject(ii.CoordinateConstraint(markerNumbers=[m_ground_coord, m]))
+        links.append(d)
+
+    def end_marker(i, node):
+        return mbs.AddMarker(ii.MarkerSuperElementPosition(bodyNumber=links[i]["oFFRFreducedOrder"],
+                                                           meshNodeNumbers=[node], weightingFactors=[1.0]))
+
+    def end_position(i, node):
+        x, y, ang = state.frames[i]
+        b = bases[i]
+        return np.array([x, y]) + _rot(ang) @ np.array([b.x[node], b.shapes[node] @ state.modal[i]])
+
+    def ground_pin(i, node):
+        p = end_position(i, node)
+        mg = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=ground, localPosition=[p[0], p[1], 0.0]))
+        return mbs.AddObject(ii.ObjectJointRevolute2D(markerNumbers=[mg, end_marker(i, node)]))
+
+    joints = []
+    if chain.inboard == "pinned":
+        joints.append(ground_pin(0, 0))
+    for i in range(chain.n - 1):
+        joints.append(mbs.AddObject(ii.ObjectJointRevolute2D(markerNumbers=[end_marker(i, 1),
+                                                                             end_marker(i + 1, 0)])))
+    if chain.outboard == "pinned":
+        joints.append(ground_pin(chain.n - 1, 1))
+
+    sens = {}
+    if sensors:
+        ovt = exu.OutputVariableType
+
+        def add(item):
+            return mbs.AddSensor(item)
+
+        sens["tip"] = add(ii.SensorSuperElement(bodyNumber=links[-1]["oFFRFreducedOrder"], meshNodeNumber=1,
+                                                outputVariableType=ovt.Position, storeInternal=True,
+                                                writeToFile=False))
+        for i, d in enumerate(links):
+            for tag, node, var in (("frame", d["nRigidBody"], ovt.CoordinatesTotal),
+                                   ("frame_t", d["nRigidBody"], ovt.Coordinates_t),
+                                   ("modal", d["nGenericODE2"], ovt.Coordinates),
+                                   ("modal_t", d["nGenericODE2"], ovt.Coordinates_t)):
+                sens[f"{tag}{i}"] = add(ii.SensorNode(nodeNumber=node, outputVariableType=var,
+                                                      storeInternal=True, writeToFile=False))
+            for tag, var in (("ke", ovt.KineticEnergy), ("pe", ovt.PotentialEnergy)):
+                sens[f"{tag}{i}"] = add(ii.SensorBody(bodyNumber=d["oFFRFreducedOrder"], outputVariableType=var,
+                                                      storeInternal=True, writeToFile=False))
+    mbs.Assemble()
+    kmax = max(float(np.max(np.abs(b.stiffness))) for b in bases)
+    layout = {"ground": ground, "links": links, "joints": joints, "sensors": sens,
+              "modes": [b.modes for b in bases]}
+    return run.ExudynSystem(SC=SC, mbs=mbs, model="ffrf", chain=chain, settings=model.settings(),
+                            layout=layout, residual_scale=kmax * chain.total_length,
+                            wall_build=time.perf_counter() - t0)
+
+
+def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSettings,
+            theta1: float) -> TimeHistory:
+    """Sensor records of a floating-frame run -> :class:`TimeHistory` (joint angles = frames)."""
+    chain = system.chain
+    n = chain.n
+    tags = ("frame", "frame_t", "modal", "modal_t", "ke", "pe")
+    names = ["tip"] + [f"{tag}{i}" for i in range(n) for tag in tags]
+    t, vals = run.sensor_series(record, names)
+    tip = vals[0][:, :2]
+    per = {(tag, i): vals[1 + i * len(tags) + k] for i in range(n) for k, tag in enumerate(tags)}
+    frames = [per[("frame", i)] for i in range(n)]
+    absolute = np.column_stack([f[:, 5] for f in frames])
+    joint = run.unwrap_relative(absolute, chain, theta1) if len(t) else absolute
+    q = np.hstack([np.column_stack([per[("frame", i)][:, [0, 1, 5]], per[("modal", i)]]) for i in range(n)])
+    qd = np.hstack([np.column_stack([per[("frame_t", i)][:, [0, 1, 5]], per[("modal_t", i)]])
+                    for i in range(n)])
+    ke = sum(per[("ke", i)][:, 0] for i in range(n))
+    pe = sum(per[("pe", i)][:, 0] for i in range(n))
+    signals = {"modal": np.hstack([per[("modal", i)] for i in range(n)]),
+               "kinetic_energy": ke, "potential_energy": pe}
+    return run.history(system, record, step, t=t, joint_angles=joint, tip=tip, energy=ke + pe,
+                       q=q, qd=qd, signals=signals, extra_settings={"angles": "frame"})
+
+
+def simulate(chain: Chain, *, modes: int = DEFAULT_MODES, basis: str = DEFAULT_BASIS,
+             fe_elements: int = DEFAULT_FE_ELEMENTS, rates=None, theta1: float = 0.0,
+             amplitude: float | None = None, duration: float, step: float, rho_inf: float = 1.0,
+             output_every: int = 1, linear_solver: str = "sparse") -> TimeHistory:
+    """Torque-free motion of the floating-frame chain from the shared initial state.
+
+    Parameters
+    ----------
+    chain : Chain
+    modes, basis, fe_elements
+        As :class:`FfrfModel`.
+    rates : array (n,), optional
+        Initial joint rates (rad/s); zero by default.
+    theta1 : float
+        Initial orientation of link 1 (rad).
+    amplitude : float, optional
+        Elastic perturbation A (m); default 1e-4 of the chain length.
+    duration, step : float
+        Simulated time and fixed step (s).
+    rho_inf : float
+        Generalized-alpha spectral radius in [0, 1].
+    output_every : int
+    linear_solver : {"sparse", "dense"}
+
+    Returns
+    -------
+    TimeHistory
+        ``model="ffrf"``; ``q``/``qd`` hold per link (x, y, angle, modal coordinates) of
+        the frame; ``energy`` is Exudyn's kinetic plus potential energy of the bodies.
+    """
+    model = FfrfModel(chain, modes=modes, basis=basis, fe_elements=fe_elements)
+    step_settings = run.StepSettings(duration=duration, step=step, rho_inf=rho_inf,
+                                     output_every=output_every, linear_solver=linear_solver)
+    bases = model.link_bases()
+    state = initial_coordinates(model, bases, theta1=theta1, rates=rates, amplitude=amplitude)
+    _check_closed_loop(chain, state, bases)
+    system = build(model, state, sensors=True, bases=bases)
+    record = run.run_dynamic(system, step_settings)
+    hist = convert(system, record, step_settings, float(theta1))
+    hist.settings.update({"theta1": float(theta1), "rates": list(state.rates),
+                          "amplitude": state.amplitude})
+    return hist
+
+
+def _check_closed_loop(chain: Chain, state: FfrfState, bases):
+    """A pinned outboard end needs a state whose tip does not move."""
+    if chain.outboard != "pinned":
+        return
+    x, y, ang = state.frames[-1]
+    vx, vy, om = state.frame_rates[-1]
+    b = bases[-1]
+    rel = _rot(ang) @ np.array([b.x[1], b.shapes[1] @ state.modal[-1]])
+    v_tip = np.array([vx, vy]) + om * _perp(rel)
+    scale = max(1.0, max((abs(r) for r in state.rates), default=0.0) * chain.total_length)
+    if np.linalg.norm(v_tip) > 1e-12 * scale:
+        raise ValueError("rates: a chain pinned at its outboard end needs joint rates that leave "
+                         f"the tip at rest; these move it at {np.linalg.norm(v_tip):.3g} m/s")

@@ -1,0 +1,258 @@
+"""What the Exudyn models of the chain share: the built system, fixed-step generalized-alpha
+runs, sensor read-out and the conversion of a run into a :class:`sim.history.TimeHistory`.
+
+The models themselves (:mod:`sim.exudyn_ancf`, :mod:`sim.exudyn_ffrf`) are data plus pure
+builder functions that add items to a fresh ``MainSystem``; everything that *runs* a solver
+lives here (time integration) or in :mod:`linearize.exudyn` (eigenvalues).
+
+Integration settings, and why:
+
+* generalized-alpha (Chung-Hulbert, as Exudyn implements it) with ``spectralRadius`` =
+  rho_inf; rho_inf = 1 is the trapezoidal rule: no numerical damping, energy conserved for
+  linear systems, period error about -(omega h)^2/12;
+* a fixed step: ``automaticStepSize`` and ``adaptiveStep`` off, so that the step the caller
+  asks for is the step taken (a failed Newton solve stops the run instead of shrinking h);
+* Newton tolerances scaled by the stiffest term of the model.  Exudyn's absolute residual
+  tolerance (1e-10 by default) is a force, but the residual of an ANCF chain cannot fall
+  below its round-off floor, about eps * (EA / h) * (coordinate size): for EA = 1e9 EI/L^2,
+  16 elements and a 2 m chain that is ~1e-5 N (measured: converged residuals 2.4e-5).  The
+  model supplies ``residual_scale`` = (largest stiffness entry) x (chain length) and we use
+  ``absoluteTolerance = max(1e-10, NEWTON_ABS_EPS_FACTOR * eps * residual_scale)``.
+  On the 4 s coast of a 2-link chain (EA = 1e9 EI/L^2) factors 1e2..1e3 of eps x EA gave
+  the same tip to 1e-8, 1e5 moved it by 1e-5 and 1e6 let a diverging step through; the
+  factor below sits at about 1e3 of eps x EA for that case.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from sim.history import TimeHistory
+from truth.chain import Chain
+
+#: Multiple of eps * residual_scale used as Newton's absolute tolerance.
+NEWTON_ABS_EPS_FACTOR = 30.0
+#: Newton's relative tolerance (Exudyn's default, 1e-8, kept explicit).
+NEWTON_REL_TOL = 1e-8
+
+
+def import_exudyn():
+    """Exudyn and its item interface, or ``ImportError`` saying what is missing."""
+    try:
+        import exudyn
+        import exudyn.itemInterface as items
+    except ImportError as exc:  # pragma: no cover - exudyn is a hard dependency
+        raise ImportError("the Exudyn models need the exudyn package (pip install exudyn)") from exc
+    return exudyn, items
+
+
+@dataclass
+class ExudynSystem:
+    """A built, assembled Exudyn model of one chain.
+
+    Attributes
+    ----------
+    SC, mbs
+        Exudyn ``SystemContainer`` and ``MainSystem``.
+    model : str
+        ``"ancf"`` or ``"ffrf"``.
+    chain : Chain
+    settings : dict
+        What defines the model beyond the chain (elements, EA ratio, modes, basis...).
+    layout : dict
+        Item indices by role (nodes, objects, sensors...), as the builder recorded them.
+    residual_scale : float
+        (Largest stiffness entry) x (chain length), N: the round-off floor of the Newton
+        residual is about eps times this; it scales Newton's absolute tolerance.
+    wall_build : float
+        Wall time of building and assembling (s).
+    """
+
+    SC: Any
+    mbs: Any
+    model: str
+    chain: Chain
+    settings: dict
+    layout: dict = field(default_factory=dict)
+    residual_scale: float = 1.0
+    wall_build: float = 0.0
+
+
+def new_system():
+    """A fresh ``(SystemContainer, MainSystem)``."""
+    exu, _ = import_exudyn()
+    SC = exu.SystemContainer()
+    return SC, SC.AddSystem()
+
+
+def check_positive_int(name: str, value, minimum: int = 1) -> int:
+    """``value`` as an int >= minimum, else ``ValueError`` naming it."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def check_positive(name: str, value) -> float:
+    """``value`` as a finite float > 0, else ``ValueError`` naming it."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0.0:
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class StepSettings:
+    """Fixed-step generalized-alpha settings of an Exudyn run.
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time (s), > 0.
+    step : float
+        Fixed time step h (s), 0 < h <= duration.
+    rho_inf : float
+        Spectral radius at infinite frequency, 0 <= rho_inf <= 1 (1: trapezoidal rule).
+    output_every : int
+        Record the sensors every this many steps (>= 1).
+    linear_solver : {"dense", "sparse"}
+        Exudyn's dense LU (``EXUdense``) or Eigen's sparse LU (``EigenSparse``).
+    """
+
+    duration: float
+    step: float
+    rho_inf: float = 1.0
+    output_every: int = 1
+    linear_solver: str = "sparse"
+
+    def __post_init__(self):
+        d = check_positive("duration (s)", self.duration)
+        h = check_positive("step (s)", self.step)
+        if h > d:
+            raise ValueError(f"step must be <= duration ({d}), got {h}")
+        try:
+            r = float(self.rho_inf)
+        except (TypeError, ValueError):
+            raise ValueError(f"rho_inf must be a number in [0, 1], got {self.rho_inf!r}") from None
+        if not (0.0 <= r <= 1.0):
+            raise ValueError(f"rho_inf must be a number in [0, 1], got {self.rho_inf!r}")
+        check_positive_int("output_every", self.output_every)
+        if self.linear_solver not in ("dense", "sparse"):
+            raise ValueError(f"linear_solver must be 'dense' or 'sparse', got {self.linear_solver!r}")
+        object.__setattr__(self, "duration", d)
+        object.__setattr__(self, "step", h)
+        object.__setattr__(self, "rho_inf", r)
+
+    @property
+    def steps(self) -> int:
+        return max(1, int(round(self.duration / self.step)))
+
+    def to_dict(self) -> dict:
+        return {"integrator": "generalized-alpha", "duration": self.duration, "step": self.step,
+                "rho_inf": self.rho_inf, "output_every": self.output_every,
+                "linear_solver": self.linear_solver}
+
+
+def simulation_settings(system: ExudynSystem, run: StepSettings):
+    """Exudyn ``SimulationSettings`` for a fixed-step, quiet, in-memory run."""
+    exu, _ = import_exudyn()
+    s = exu.SimulationSettings()
+    ti = s.timeIntegration
+    ti.endTime = run.steps * run.step
+    ti.numberOfSteps = run.steps
+    ti.automaticStepSize = False
+    ti.adaptiveStep = False
+    ti.verboseMode = 0
+    ti.generalizedAlpha.spectralRadius = run.rho_inf
+    ti.generalizedAlpha.computeInitialAccelerations = True
+    ti.newton.relativeTolerance = NEWTON_REL_TOL
+    ti.newton.absoluteTolerance = max(1e-10, NEWTON_ABS_EPS_FACTOR * np.finfo(float).eps
+                                      * system.residual_scale)
+    s.linearSolver.solverType = (exu.LinearSolverType.EigenSparse if run.linear_solver == "sparse"
+                                 else exu.LinearSolverType.EXUdense)
+    s.solution.file.write = False
+    s.solution.sensors.writePeriod = run.output_every * run.step
+    s.show.computationTime = False
+    s.show.statistics = False
+    s.show.globalTimers = False
+    return s
+
+
+@dataclass
+class RunRecord:
+    """Raw outcome of a run: sensor data by name, solver statistics and status."""
+
+    data: dict
+    stats: dict
+    status: str
+
+
+def run_dynamic(system: ExudynSystem, run: StepSettings) -> RunRecord:
+    """Integrate an assembled system with fixed-step generalized-alpha.
+
+    The solver's own failure (Newton not converging, a singular Jacobian) does not raise:
+    the sensors keep what was recorded up to that time, and ``status`` says when and why.
+    """
+    exu, _ = import_exudyn()
+    settings = simulation_settings(system, run)
+    solver = exu.MainSolverImplicitSecondOrder()
+    t0 = time.perf_counter()
+    status = "ok"
+    try:
+        ok = solver.SolveSystem(system.mbs, settings)
+    except Exception as exc:  # Exudyn raises on some failures instead of returning False
+        ok, status = False, f"Exudyn raised {type(exc).__name__}: {exc}"
+    wall = time.perf_counter() - t0
+    it = solver.it
+    t_reached = float(it.currentTime)
+    if not ok:
+        why = status if status != "ok" else (solver.GetErrorString() or "solver returned failure")
+        status = (f"failed at t = {t_reached:.6g} s of {run.steps * run.step:.6g} s "
+                  f"(step {int(it.currentStepIndex)}): {why.strip()}")
+    data = {name: np.asarray(system.mbs.GetSensorStoredData(s))
+            for name, s in system.layout.get("sensors", {}).items()}
+    stats = {"steps": int(it.currentStepIndex) if not ok else run.steps,
+             "newton_iterations": int(it.newtonStepsCount),
+             "jacobians": int(it.newtonJacobiCount),
+             "wall_s": wall, "build_s": system.wall_build}
+    return RunRecord(data=data, stats=stats, status=status)
+
+
+def sensor_series(record: RunRecord, names) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Common time axis and values of several sensors (rows cut to the shortest record)."""
+    arrs = [np.atleast_2d(record.data[n]) for n in names]
+    nt = min(a.shape[0] for a in arrs)
+    t = arrs[0][:nt, 0]
+    return t, [a[:nt, 1:] for a in arrs]
+
+
+def unwrap_relative(absolute: np.ndarray, chain: Chain, theta1: float) -> np.ndarray:
+    """Joint angles (theta_1, theta_2..) from absolute link-axis angles (nt, n).
+
+    Each absolute angle is unwrapped in time; the relative angles are then shifted by whole
+    turns so that at t = 0 they equal ``theta1`` and the chain's reference angles (whatever
+    branch of atan2 the measurement started on).
+    """
+    phi = np.unwrap(absolute, axis=0)
+    rel = np.diff(phi, axis=1, prepend=0.0)
+    ref = np.array([theta1, *chain.theta])
+    turns = np.round((ref - rel[0]) / (2 * np.pi))
+    return rel + 2 * np.pi * turns
+
+
+def history(system: ExudynSystem, record: RunRecord, run: StepSettings, *, t, joint_angles, tip,
+            energy=None, q=None, qd=None, signals=None, extra_settings=None) -> TimeHistory:
+    """Wrap a run's converted signals as the one time-history format."""
+    settings = dict(system.settings)
+    settings.update(run.to_dict())
+    settings.update(extra_settings or {})
+    return TimeHistory(chain=system.chain, model=system.model, settings=settings, t=np.asarray(t),
+                       joint_angles=np.asarray(joint_angles), tip=np.asarray(tip),
+                       energy=None if energy is None else np.asarray(energy), q=q, qd=qd,
+                       signals=dict(signals or {}), stats=dict(record.stats), status=record.status)
