@@ -45,6 +45,17 @@ def expected_zero_modes(chain: Chain) -> int:
     return natural_frequencies(chain, count=1).zero_modes
 
 
+def truth_frequencies(chain: Chain, count: int) -> np.ndarray:
+    """The first ``count`` exact frequencies.
+
+    Asks the truth for ``count + 4`` and keeps ``count``: on main (d8af42c)
+    ``natural_frequencies(count=k)`` can return a wrong k-th value when the k-th root is
+    part of a multiple root (3-link pinned-pinned at (30, 60) deg, k = 10: the double root
+    157.91 is skipped and 165.62 returned), while a larger count gets it right.
+    """
+    return natural_frequencies(chain, count=int(count) + 4).frequencies[:int(count)]
+
+
 def _result(system, chain, model, settings, t_solve, count):
     w2 = omega_squared(system)
     wall_solve = time.perf_counter() - t_solve
@@ -86,7 +97,6 @@ def linearize_ancf(chain: Chain, *, elements: int = exudyn_ancf.DEFAULT_ELEMENTS
 
 def linearize_ffrf(chain: Chain, *, modes: int = exudyn_ffrf.DEFAULT_MODES,
                    basis: str = exudyn_ffrf.DEFAULT_BASIS,
-                   fe_elements: int = exudyn_ffrf.DEFAULT_FE_ELEMENTS,
                    count: int | None = None) -> ModalResult:
     """Frequencies of the floating-frame chain at rest.
 
@@ -97,17 +107,15 @@ def linearize_ffrf(chain: Chain, *, modes: int = exudyn_ffrf.DEFAULT_MODES,
         Elastic modes per link.
     basis : str
         Mode family (:data:`sim.exudyn_ffrf.BASES`), or one per link comma-separated.
-    fe_elements : int
-        Hermite beam elements per link that carry the mode shapes (clamped-free basis).
     count : int, optional
         Keep only the lowest ``count`` elastic frequencies.
 
     Returns
     -------
     ModalResult
-        ``model="ffrf"``, settings ``modes``, ``basis``, ``fe_elements``.
+        ``model="ffrf"``, settings ``modes``, ``basis``.
     """
-    model = exudyn_ffrf.FfrfModel(chain, modes=modes, basis=basis, fe_elements=fe_elements)
+    model = exudyn_ffrf.FfrfModel(chain, modes=modes, basis=basis)
     system = exudyn_ffrf.build(model)
     t0 = time.perf_counter()
     return _result(system, chain, "ffrf", model.settings(), t0, count)

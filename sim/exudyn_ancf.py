@@ -310,7 +310,7 @@ def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSetti
 
 def simulate(chain: Chain, *, elements: int = DEFAULT_ELEMENTS, ea_ratio: float = DEFAULT_EA_RATIO_TIME,
              rates=None, theta1: float = 0.0, amplitude: float | None = None, duration: float,
-             step: float, rho_inf: float = 1.0, output_every: int = 1,
+             step: float, rho_inf: float = 1.0, dt_out: float | None = None,
              linear_solver: str = "sparse") -> TimeHistory:
     """Torque-free motion of the ANCF chain from the shared initial state.
 
@@ -331,8 +331,8 @@ def simulate(chain: Chain, *, elements: int = DEFAULT_ELEMENTS, ea_ratio: float 
         Simulated time and fixed step (s).
     rho_inf : float
         Generalized-alpha spectral radius in [0, 1]; 1 conserves energy.
-    output_every : int
-        Record every this many steps.
+    dt_out : float, optional
+        Output interval (s), rounded to a whole number of steps; every step by default.
     linear_solver : {"sparse", "dense"}
 
     Returns
@@ -344,13 +344,13 @@ def simulate(chain: Chain, *, elements: int = DEFAULT_ELEMENTS, ea_ratio: float 
         ``status``.
     """
     model = AncfModel(chain, elements=elements, ea_ratio=ea_ratio)
-    step_settings = run.StepSettings(duration=duration, step=step, rho_inf=rho_inf,
-                                     output_every=output_every, linear_solver=linear_solver)
+    step_settings = run.StepSettings.from_dt_out(duration=duration, step=step, rho_inf=rho_inf,
+                                                 dt_out=dt_out, linear_solver=linear_solver)
     state = initial_coordinates(model, theta1=theta1, rates=rates, amplitude=amplitude)
     _check_closed_loop(chain, state)
     system = build(model, state, sensors=True)
     record = run.run_dynamic(system, step_settings)
     hist = convert(system, record, step_settings, float(theta1))
-    hist.settings.update({"theta1": float(theta1), "rates": list(state.rates),
+    hist.settings.update({"theta1": float(theta1), "rates": [float(r) for r in state.rates],
                           "amplitude": state.amplitude})
     return hist

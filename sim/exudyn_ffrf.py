@@ -3,41 +3,38 @@
 Exudyn has no planar floating-frame object, and this model needs no mesher.  Each link is
 
 * a *line of mesh nodes* on its undeformed axis (body frame x): node 0 at x = 0 and node 1
-  at x = L carry the pins (and the tip mass), then ``GAUSS_POINTS`` Gauss-Legendre points
-  in each of ``fe_elements`` equal intervals;
+  at x = L carry the pins (and the tip mass), then Gauss-Legendre points along the link;
 * a diagonal nodal mass matrix: ``rho * weight`` at every Gauss point (zero at the end
-  nodes, the tip mass at node 1 of the last link).  A cubic-Hermite displacement field is
-  cubic per interval, so 4 points integrate ``int rho |v|^2 dx`` exactly: the floating-
-  frame inertia terms Exudyn derives from this point set (total mass, first and second
-  moments, mode-rigid coupling) are those of the Euler-Bernoulli link, with the
-  consistent-mass kinetic energy of the shapes below;
+  nodes, the tip mass at node 1 of the last link).  With as many points as
+  ``sim.modes.quadrature_points`` asks for, this quadrature integrates ``int rho |v|^2 dx``
+  of the shapes to round-off, so the floating-frame inertia terms Exudyn derives from the
+  point set (total mass, first and second moments, mode-rigid coupling, modal mass) are
+  those of the Euler-Bernoulli link;
 * a mode basis of transverse shapes in the body frame (body y; axial and z parts zero, so
-  the link is axially rigid, as in the truth), handed with mass and (zero) nodal stiffness to
-  ``FEMinterface``; ``ObjectFFRFreducedOrderInterface(...).AddObjectFFRFreducedOrder`` forms
-  the floating-frame terms.  The strain energy of the shapes lives in the beam's curvature,
-  which a set of translational nodes cannot carry, so the reduced stiffness is set from the
-  beam model directly: ``Phi' K_beam Phi`` (:func:`link_basis`).
+  the link is axially rigid, as in the truth), handed with the masses and a (zero) nodal
+  stiffness to ``FEMinterface``; ``ObjectFFRFreducedOrderInterface(...).AddObjectFFRFreducedOrder``
+  forms the floating-frame terms.  The strain energy of the shapes lives in the beam's
+  curvature, which a set of translational nodes cannot carry, so the reduced stiffness is set
+  from the beam directly, ``int EI psi_i'' psi_j'' dx`` (:func:`link_basis`).
 
-Mode families per link (``basis``), N = ``modes`` elastic shapes each:
+Mode families per link (``basis``), N = ``modes`` elastic shapes each, all from
+:mod:`sim.modes` (the native model's shapes, so the two models can be compared set by set):
 
 ``clamped-free-static`` (default)
     N - 1 clamped-free (cantilever) eigenmodes plus the static tip-deflection mode (the
     deflection under a transverse tip force), re-diagonalised by a Rayleigh-Ritz solve in
     their span (same space, M-orthonormal and K-orthogonal).  The frame is the root tangent
-    (w(0) = w'(0) = 0), as in :mod:`sim.initial`, whose initial bend is exactly this static
+    (w(0) = w'(0) = 0), as in :mod:`sim.initial`, whose initial bend is exactly the static
     shape.
 ``clamped-free``, ``pinned-free``, ``mass-augmented``, ``free-free``
-    The native model's assumed-mode families (:data:`FAMILIES`, the names of
-    ``sim.modes``): eigenmodes of the link with those end conditions, rigid modes dropped;
-    ``mass-augmented`` is pinned-free with a tip mass equal to the mass outboard of the link.
-
-The shapes are computed from ``fe_elements`` cubic-Hermite beam elements per link
-(:func:`link_beam_matrices`); their error falls as h^4 and is far below the modal
-truncation error at the default 32 elements.
+    :data:`sim.modes.FAMILIES`, joint-relative (``psi = phi - phi(0)``, which changes only
+    free-free shapes), ``mass-augmented`` with a tip mass equal to the mass outboard of the
+    link.
 
 The frame node is a ``NodeRigidBodyRxyz``; its z translation and x, y rotations are held
 by ``CoordinateConstraint``s, so each link keeps 3 rigid coordinates (x, y and the angle
-about z, which has no Tait-Bryan singularity while the other two are zero).  Pins are
+about z, which has no Tait-Bryan singularity while the other two are zero).  The frame
+origin is the link's joint end (x = 0; every shape vanishes there).  Pins are
 ``ObjectJointRevolute2D`` between ``MarkerSuperElementPosition`` markers on single mesh
 nodes (end nodes 0 and 1), ground pins to a ground ``MarkerBodyPosition``.  Joint angles are
 the frame angles: theta_1 = frame 1 from the ground x axis, theta_i = frame i minus frame
@@ -56,59 +53,18 @@ import scipy.sparse
 from sim import exudyn_run as run
 from sim.history import TimeHistory
 from sim.initial import default_amplitude, initial_state
+from sim.modes import FAMILIES, gauss_legendre, joint_shapes, link_modes, quadrature_points
 from truth.chain import Chain, Link
 
-#: The native model's assumed-mode families (names as in ``sim.modes``).
-FAMILIES = ("clamped-free", "pinned-free", "mass-augmented", "free-free")
-#: Every basis the floating-frame model takes.
+#: Every basis the floating-frame model takes: the default, then the native model's families.
 BASES = ("clamped-free-static",) + FAMILIES
 DEFAULT_BASIS = "clamped-free-static"
 #: Default elastic shapes per link (first six chain frequencies within 3e-4 of the truth).
 DEFAULT_MODES = 8
-#: Default Hermite beam elements per link that carry the shapes.
-DEFAULT_FE_ELEMENTS = 32
-#: Gauss-Legendre mesh nodes per beam element (exact for the cubic field's kinetic energy).
-GAUSS_POINTS = 4
-#: Rigid motions each family leaves to its frame: (transverse translation, rotation).
-_FRAME_FREEDOM = {"clamped-free-static": (False, False), "clamped-free": (False, False),
-                  "pinned-free": (False, True), "mass-augmented": (False, True),
-                  "free-free": (True, True)}
-#: Rigid modes of the link with the family's end conditions (dropped from the eigenmodes).
-_RIGID_MODES = {"clamped-free": 0, "pinned-free": 1, "mass-augmented": 1, "free-free": 2}
-
-
-def hermite_beam_matrices(length: float, rho: float, EI: float):
-    """Consistent mass and bending stiffness of one cubic-Hermite element, DOFs [w1, w1', w2, w2']."""
-    h = float(length)
-    M = rho * h / 420.0 * np.array([[156.0, 22.0 * h, 54.0, -13.0 * h],
-                                    [22.0 * h, 4.0 * h * h, 13.0 * h, -3.0 * h * h],
-                                    [54.0, 13.0 * h, 156.0, -22.0 * h],
-                                    [-13.0 * h, -3.0 * h * h, -22.0 * h, 4.0 * h * h]])
-    K = EI / h ** 3 * np.array([[12.0, 6.0 * h, -12.0, 6.0 * h],
-                                [6.0 * h, 4.0 * h * h, -6.0 * h, 2.0 * h * h],
-                                [-12.0, -6.0 * h, 12.0, -6.0 * h],
-                                [6.0 * h, 2.0 * h * h, -6.0 * h, 4.0 * h * h]])
-    return M, K
-
-
-def link_beam_matrices(link: Link, elements: int):
-    """Assembled bending M, K of one link on nodal DOFs ``[w_0, w'_0, ..., w_E, w'_E]``."""
-    E = run.check_positive_int("fe_elements", elements)
-    Me, Ke = hermite_beam_matrices(link.length / E, link.rho, link.EI)
-    nd = 2 * (E + 1)
-    M, K = np.zeros((nd, nd)), np.zeros((nd, nd))
-    for k in range(E):
-        s = slice(2 * k, 2 * k + 4)
-        M[s, s] += Me
-        K[s, s] += Ke
-    return M, K
-
-
-def hermite_shapes(xi, h: float) -> np.ndarray:
-    """Cubic Hermite shape functions at local xi in [0, 1] of an element of length h, (len, 4)."""
-    xi = np.asarray(xi, dtype=float)
-    return np.stack([1 - 3 * xi ** 2 + 2 * xi ** 3, h * (xi - 2 * xi ** 2 + xi ** 3),
-                     3 * xi ** 2 - 2 * xi ** 3, h * (xi ** 3 - xi ** 2)], axis=-1)
+#: Families whose shapes turn at the joint (w'(0) != 0): their frames carry no fixed root
+#: tangent, so fitting an initial bend leaves a rigid rotation to the frame.
+_FRAME_TURNS = {"clamped-free-static": False, "clamped-free": False, "pinned-free": True,
+                "mass-augmented": True, "free-free": True}
 
 
 def parse_basis(basis, n: int) -> tuple[str, ...]:
@@ -139,12 +95,13 @@ class LinkBasis:
     mass : ndarray (nn,)
         Nodal point masses (zero at the end nodes unless a tip mass sits at x = L).
     shapes : ndarray (nn, N)
-        Transverse (body-y) displacement of each node in each shape.
+        Transverse (body-y) displacement of each node in each shape, relative to the joint
+        (zero at x = 0).
     stiffness : ndarray (N, N)
-        Reduced stiffness ``int EI phi_i'' phi_j'' dx`` (beam model).
-    frame_freedom : (bool, bool)
-        Whether the family leaves a transverse translation / a rotation of the link to its
-        frame (used to place the frame when fitting an initial shape).
+        Reduced stiffness ``int EI psi_i'' psi_j'' dx``.
+    frame_turns : bool
+        Whether the family's shapes turn at the joint, so that the frame angle is not the
+        root tangent (pinned-free, mass-augmented, free-free).
     """
 
     family: str
@@ -152,44 +109,15 @@ class LinkBasis:
     mass: np.ndarray
     shapes: np.ndarray
     stiffness: np.ndarray
-    frame_freedom: tuple
+    frame_turns: bool
 
     @property
     def modes(self) -> int:
         return self.shapes.shape[1]
 
 
-def _fe_shapes(family: str, link: Link, modes: int, fe_elements: int, aug_mass: float):
-    """Nodal-DOF shapes Phi (2(E+1), N) of a family, the beam's K, from Hermite elements."""
-    M, K = link_beam_matrices(link, fe_elements)
-    nd = M.shape[0]
-    Ms = M.copy()
-    Ms[-2, -2] += aug_mass  # augmentation mass at x = L (shape definition only)
-    fixed = {"clamped-free-static": [0, 1], "clamped-free": [0, 1], "pinned-free": [0],
-             "mass-augmented": [0], "free-free": []}[family]
-    free = np.setdiff1d(np.arange(nd), fixed)
-    n_dof = len(free)
-    n_eig = modes - 1 if family == "clamped-free-static" else modes
-    rigid = 0 if family == "clamped-free-static" else _RIGID_MODES[family]
-    if n_eig + rigid > n_dof:
-        raise ValueError(f"modes: {modes} shapes of family {family!r} need more than "
-                         f"fe_elements = {fe_elements} beam elements per link")
-    Mf, Kf = Ms[np.ix_(free, free)], K[np.ix_(free, free)]
-    w2, V = scipy.linalg.eigh(Kf, Mf)
-    Phi = np.zeros((nd, modes))
-    Phi[free, :n_eig] = V[:, rigid:rigid + n_eig]
-    if family == "clamped-free-static":
-        f = np.zeros(n_dof)
-        f[list(free).index(nd - 2)] = 1.0  # unit transverse tip force
-        Phi[free, modes - 1] = np.linalg.solve(Kf, f)
-        # Rayleigh-Ritz in the span: same space, M-orthonormal and K-orthogonal shapes.
-        _, Q = scipy.linalg.eigh(Phi.T @ K @ Phi, Phi.T @ Ms @ Phi)
-        Phi = Phi @ Q
-    return Phi, K
-
-
-def link_basis(link: Link, family: str, modes: int, fe_elements: int = DEFAULT_FE_ELEMENTS,
-               aug_mass: float = 0.0, tip_mass: float = 0.0) -> LinkBasis:
+def link_basis(link: Link, family: str, modes: int, aug_mass: float = 0.0,
+               tip_mass: float = 0.0) -> LinkBasis:
     """The mesh nodes, nodal masses, shapes and reduced stiffness of one link.
 
     Parameters
@@ -198,31 +126,46 @@ def link_basis(link: Link, family: str, modes: int, fe_elements: int = DEFAULT_F
     family : str
         One of :data:`BASES`.
     modes : int
-        Elastic shapes N (>= 1; >= 2 for ``clamped-free-static`` is not required: N = 1
-        is the static mode alone).
-    fe_elements : int
-        Hermite beam elements that carry the shapes.
+        Elastic shapes N >= 1 (for ``clamped-free-static``, N = 1 is the static mode alone).
     aug_mass : float
         Tip mass that defines the ``mass-augmented`` shapes (ignored by other families).
     tip_mass : float
         Physical point mass at x = L (the chain's tip mass, on the last link).
+
+    Notes
+    -----
+    The shapes are those of :func:`sim.modes.link_modes`, joint-relative
+    (:func:`sim.modes.joint_shapes`), on ``sim.modes.quadrature_points`` Gauss-Legendre
+    points: the point masses ``rho w_k`` then integrate every product of shapes, and of
+    shapes with 1 and x (the frame's rigid-body coupling), to round-off.  The static
+    tip-deflection mode is ``s(x) = x^2 (3 L - x) / (6 EI)``; the reduced stiffness is
+    ``sum_k w_k EI psi_i''(x_k) psi_j''(x_k)`` on the same points (exact: diag(omega^2) for
+    the eigenmodes, ``phi_i(L)`` and ``L^3 / (3 EI)`` for the static mode).
     """
     if family not in BASES:
         raise ValueError(f"basis must be one of {', '.join(BASES)}; got {family!r}")
     modes = run.check_positive_int("modes (per link)", modes)
-    E = run.check_positive_int("fe_elements", fe_elements)
-    Phi, K = _fe_shapes(family, link, modes, E, aug_mass if family == "mass-augmented" else 0.0)
-    h = link.length / E
-    gx, gw = np.polynomial.legendre.leggauss(GAUSS_POINTS)
-    xi = 0.5 * (gx + 1.0)
-    N = hermite_shapes(xi, h)  # (G, 4)
-    gauss = np.einsum("gd,edn->egn", N,
-                      np.stack([Phi[2 * k:2 * k + 4] for k in range(E)]))  # (E, G, N)
-    x = np.concatenate([[0.0, link.length], (np.arange(E)[:, None] * h + xi[None, :] * h).ravel()])
-    mass = np.concatenate([[0.0, float(tip_mass)], np.tile(0.5 * h * link.rho * gw, E)])
-    shapes = np.vstack([Phi[0], Phi[-2], gauss.reshape(-1, modes)])
-    return LinkBasis(family=family, x=x, mass=mass, shapes=shapes, stiffness=Phi.T @ K @ Phi,
-                     frame_freedom=_FRAME_FREEDOM[family])
+    L, EI = link.length, link.EI
+    static = family == "clamped-free-static"
+    n_eig = modes - 1 if static else modes
+    fam = "clamped-free" if static else family
+    lm = link_modes(fam, link, max(n_eig, 1), tip_mass=aug_mass if fam == "mass-augmented" else 0.0)
+    xg, wg = gauss_legendre(L, quadrature_points(float(lm.lam[-1])))
+    x = np.concatenate([[0.0, L], xg])
+    psi = joint_shapes(lm, x)[:, :n_eig]
+    psi2 = lm.eval(xg, 2)[:, :n_eig]
+    if static:
+        psi = np.column_stack([psi, x ** 2 * (3 * L - x) / (6 * EI)])
+        psi2 = np.column_stack([psi2, (L - xg) / EI])
+    K = psi2.T @ (wg[:, None] * EI * psi2)
+    mass = np.concatenate([[0.0, float(tip_mass)], link.rho * wg])
+    if static:
+        # Rayleigh-Ritz in the span: the same space, M-orthonormal and K-orthogonal shapes.
+        M = psi[2:].T @ (link.rho * wg[:, None] * psi[2:])
+        _, Q = scipy.linalg.eigh(K, M)
+        psi, K = psi @ Q, Q.T @ K @ Q
+    return LinkBasis(family=family, x=x, mass=mass, shapes=psi, stiffness=K,
+                     frame_turns=_FRAME_TURNS[family])
 
 
 @dataclass(frozen=True)
@@ -236,20 +179,16 @@ class FfrfModel:
         Elastic shapes per link (>= 1).
     basis : str or sequence of str
         A family of :data:`BASES`, or one per link (``"fam1,fam2"``).
-    fe_elements : int
-        Hermite beam elements per link that carry the shapes.
     """
 
     chain: Chain
     modes: int = DEFAULT_MODES
     basis: str = DEFAULT_BASIS
-    fe_elements: int = DEFAULT_FE_ELEMENTS
 
     def __post_init__(self):
         if not isinstance(self.chain, Chain):
             raise ValueError(f"chain must be a truth.chain.Chain, got {type(self.chain).__name__}")
         object.__setattr__(self, "modes", run.check_positive_int("modes (per link)", self.modes))
-        object.__setattr__(self, "fe_elements", run.check_positive_int("fe_elements", self.fe_elements))
         families = parse_basis(self.basis, self.chain.n)
         object.__setattr__(self, "basis", ",".join(families) if len(set(families)) > 1 else families[0])
 
@@ -259,12 +198,12 @@ class FfrfModel:
 
     def link_bases(self) -> list[LinkBasis]:
         c = self.chain
-        return [link_basis(lk, fam, self.modes, self.fe_elements, aug_mass=c.outboard_mass(i),
+        return [link_basis(lk, fam, self.modes, aug_mass=c.outboard_mass(i),
                            tip_mass=c.tip_mass if i == c.n - 1 else 0.0)
                 for i, (lk, fam) in enumerate(zip(c.links, self.families))]
 
     def settings(self) -> dict:
-        return {"modes": self.modes, "basis": self.basis, "fe_elements": self.fe_elements}
+        return {"modes": self.modes, "basis": self.basis}
 
 
 @dataclass(frozen=True)
@@ -297,10 +236,9 @@ def initial_coordinates(model: FfrfModel, bases=None, theta1: float = 0.0, rates
     """Map :func:`sim.initial.initial_state` onto frames and modal coordinates.
 
     Each link's bend ``w_i`` (read from the initial state in the link's own frame) is fitted
-    by mass-weighted least squares on the mesh nodes with the link's shapes plus the rigid
-    motions its family leaves to the frame (a rotation for pinned-free and mass-augmented,
-    a rotation and a transverse shift for free-free); the frame takes the rigid part and the
-    link's x = 0 node sits on its inboard joint.  Link i+1's joint is where the *fitted*
+    by mass-weighted least squares on the mesh nodes with the link's shapes, plus a rigid
+    rotation about the joint for the families whose shapes turn there (pinned-free,
+    mass-augmented, free-free); the frame takes that rotation, its origin is the joint.  Link i+1's joint is where the *fitted*
     link i puts its tip, so the pins hold exactly at t = 0.  For the default basis the fit
     is exact (its static mode is the initial shape), so the state is that of
     :mod:`sim.initial` to round-off; other bases differ from it by their truncation
@@ -321,22 +259,18 @@ def initial_coordinates(model: FfrfModel, bases=None, theta1: float = 0.0, rates
         Om = st[i]["omega"]
         local = (st[i]["pos"] - st[i]["origin"]) @ _rot(a)  # rows: (x, w) in link frame
         w = local[:, 1]
-        shift, turn = b.frame_freedom
-        cols = [b.shapes] + ([np.ones((len(b.x), 1))] if shift else []) \
-            + ([b.x[:, None]] if turn else [])
-        A = np.hstack(cols)
+        turn = b.frame_turns
+        A = np.hstack([b.shapes] + ([b.x[:, None]] if turn else []))
         sw = np.sqrt(b.mass)
         coef = np.linalg.lstsq(A * sw[:, None], w * sw, rcond=None)[0]
         q = coef[:b.modes]
         delta = coef[-1] if turn else 0.0
         ang = a + delta
         R = _rot(ang)
-        u0, uL = b.shapes[0] @ q, b.shapes[1] @ q
-        origin = joint - R @ np.array([0.0, u0])          # node x = 0 on the joint
-        tip = origin + R @ np.array([lk.length, uL])
+        origin = joint  # every shape vanishes at x = 0
+        tip = origin + R @ np.array([lk.length, b.shapes[1] @ q])
         frames.append((float(origin[0]), float(origin[1]), float(ang)))
-        v_origin = v_joint + Om * _perp(origin - joint)
-        frame_rates.append((float(v_origin[0]), float(v_origin[1]), float(Om)))
+        frame_rates.append((float(v_joint[0]), float(v_joint[1]), float(Om)))
         modal.append(q)
         v_joint = v_joint + Om * _perp(tip - joint)
         joint = tip
@@ -486,15 +420,15 @@ def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSetti
 
 
 def simulate(chain: Chain, *, modes: int = DEFAULT_MODES, basis: str = DEFAULT_BASIS,
-             fe_elements: int = DEFAULT_FE_ELEMENTS, rates=None, theta1: float = 0.0,
+             rates=None, theta1: float = 0.0,
              amplitude: float | None = None, duration: float, step: float, rho_inf: float = 1.0,
-             output_every: int = 1, linear_solver: str = "sparse") -> TimeHistory:
+             dt_out: float | None = None, linear_solver: str = "sparse") -> TimeHistory:
     """Torque-free motion of the floating-frame chain from the shared initial state.
 
     Parameters
     ----------
     chain : Chain
-    modes, basis, fe_elements
+    modes, basis
         As :class:`FfrfModel`.
     rates : array (n,), optional
         Initial joint rates (rad/s); zero by default.
@@ -506,7 +440,8 @@ def simulate(chain: Chain, *, modes: int = DEFAULT_MODES, basis: str = DEFAULT_B
         Simulated time and fixed step (s).
     rho_inf : float
         Generalized-alpha spectral radius in [0, 1].
-    output_every : int
+    dt_out : float, optional
+        Output interval (s), rounded to a whole number of steps; every step by default.
     linear_solver : {"sparse", "dense"}
 
     Returns
@@ -515,16 +450,16 @@ def simulate(chain: Chain, *, modes: int = DEFAULT_MODES, basis: str = DEFAULT_B
         ``model="ffrf"``; ``q``/``qd`` hold per link (x, y, angle, modal coordinates) of
         the frame; ``energy`` is Exudyn's kinetic plus potential energy of the bodies.
     """
-    model = FfrfModel(chain, modes=modes, basis=basis, fe_elements=fe_elements)
-    step_settings = run.StepSettings(duration=duration, step=step, rho_inf=rho_inf,
-                                     output_every=output_every, linear_solver=linear_solver)
+    model = FfrfModel(chain, modes=modes, basis=basis)
+    step_settings = run.StepSettings.from_dt_out(duration=duration, step=step, rho_inf=rho_inf,
+                                                 dt_out=dt_out, linear_solver=linear_solver)
     bases = model.link_bases()
     state = initial_coordinates(model, bases, theta1=theta1, rates=rates, amplitude=amplitude)
     _check_closed_loop(chain, state, bases)
     system = build(model, state, sensors=True, bases=bases)
     record = run.run_dynamic(system, step_settings)
     hist = convert(system, record, step_settings, float(theta1))
-    hist.settings.update({"theta1": float(theta1), "rates": list(state.rates),
+    hist.settings.update({"theta1": float(theta1), "rates": [float(r) for r in state.rates],
                           "amplitude": state.amplitude})
     return hist
 

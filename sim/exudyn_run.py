@@ -149,6 +149,14 @@ class StepSettings:
         object.__setattr__(self, "step", h)
         object.__setattr__(self, "rho_inf", r)
 
+    @classmethod
+    def from_dt_out(cls, *, duration, step, rho_inf=1.0, dt_out=None, linear_solver="sparse"):
+        """Settings with the output interval given in seconds (None: every step)."""
+        h = check_positive("step (s)", step)
+        every = 1 if dt_out is None else max(1, int(round(check_positive("dt_out (s)", dt_out) / h)))
+        return cls(duration=duration, step=h, rho_inf=rho_inf, output_every=every,
+                   linear_solver=linear_solver)
+
     @property
     def steps(self) -> int:
         return max(1, int(round(self.duration / self.step)))

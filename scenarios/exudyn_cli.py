@@ -1,0 +1,239 @@
+"""CLI glue of the Exudyn models for ``flexchain linearize`` and ``flexchain simulate``.
+
+``--model ancf`` and ``--model ffrf`` plug into the two subcommands through
+
+* :data:`LINEARIZE_MODELS`: ``name -> (args, chain) -> ModalResult``, the shape of the
+  ``MODELS`` table of ``scenarios.commands.linearize``;
+* :data:`SIMULATE_MODELS`: ``name -> (args, chain) -> TimeHistory``;
+
+and, until they are wired in, :func:`linearize_command` / :func:`simulate_command`
+``(args) -> (payload, text)`` with the parsers of :func:`add_linearize_options` /
+:func:`add_simulate_options` run them standalone.  JSON keys are the native model's:
+``frequencies_rad_s``, ``truth_rad_s``, ``relative_error`` (linearize) and ``tip_final``,
+``energy_drift``, ``steps``, ``wall_s`` (simulate, the :meth:`TimeHistory.summary`).
+
+Options beyond the shared ones (:mod:`scenarios.options`):
+
+``--ea-ratio R``
+    ANCF axial stiffness EA = R EI / L^2 (default 1e9 for linearize, 1e7 for simulate).
+``--count N``
+    linearize: compare the lowest N frequencies (default 10).
+``--duration``, ``--step``, ``--rho-inf``, ``--rates``, ``--theta1-deg``, ``--amplitude``, ``--dt-out``
+    simulate: simulated time (s, default 4), fixed step (s, default 1e-3), generalized-alpha
+    spectral radius (default 1), joint rates theta_1'..theta_n' (rad/s, default 0), link 1's
+    initial angle (deg), elastic perturbation (m, default 1e-4 chain length), output
+    interval (s, default every step).
+``--out DIR``
+    simulate: save the history (npz, csv, json) and a PNG there.
+
+``--basis`` and ``--modes`` for ``--model ffrf``: any of :data:`sim.exudyn_ffrf.BASES`
+and N >= 1; when ``args.basis`` / ``args.modes`` is None (the parsers here set those
+defaults) the model's own defaults, ``clamped-free-static`` and 8.  Under a parser whose
+defaults are the native model's (``mass-augmented``, 5), that is what ffrf gets.  ``--modes`` is ignored by ancf (it has
+``--elements``); ``--elements`` with ffrf is an error.
+"""
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from linearize.exudyn import linearize_ancf, linearize_ffrf, truth_frequencies
+from linearize.modal import ModalResult
+from scenarios.options import (add_chain_options, add_json_option, add_model_options,
+                               chain_from_args)
+from sim import exudyn_ancf, exudyn_ffrf
+from sim.history import TimeHistory
+from truth.chain import Chain
+
+MODEL_NAMES = ("ancf", "ffrf")
+
+
+def _check_int(flag: str, value, minimum: int = 1) -> int:
+    if value is None or isinstance(value, bool) or int(value) != value or value < minimum:
+        raise ValueError(f"{flag} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _ancf_options(args) -> dict:
+    elements = exudyn_ancf.DEFAULT_ELEMENTS if args.elements is None else \
+        _check_int("--elements", args.elements)
+    return {"elements": elements}
+
+
+def _ffrf_options(args, chain: Chain) -> dict:
+    if args.elements is not None:
+        raise ValueError("--elements: the ffrf model has modes, not elements; give --modes")
+    modes = exudyn_ffrf.DEFAULT_MODES if args.modes is None else _check_int("--modes", args.modes)
+    basis = exudyn_ffrf.DEFAULT_BASIS if args.basis is None else args.basis
+    try:
+        exudyn_ffrf.parse_basis(basis, chain.n)
+    except ValueError as exc:
+        raise ValueError(f"--{exc}") from None
+    return {"modes": modes, "basis": basis}
+
+
+def _ea_ratio(args, default: float) -> float:
+    r = getattr(args, "ea_ratio", None)
+    if r is None:
+        return default
+    if not (isinstance(r, (int, float)) and math.isfinite(r) and r > 0):
+        raise ValueError(f"--ea-ratio must be a finite number > 0, got {r!r}")
+    return float(r)
+
+
+def ancf_modal(args, chain: Chain) -> ModalResult:
+    """``--model ancf`` for linearize."""
+    opts = _ancf_options(args)
+    return linearize_ancf(chain, ea_ratio=_ea_ratio(args, exudyn_ancf.DEFAULT_EA_RATIO),
+                          count=getattr(args, "count", None), **opts)
+
+
+def ffrf_modal(args, chain: Chain) -> ModalResult:
+    """``--model ffrf`` for linearize."""
+    if getattr(args, "ea_ratio", None) is not None:
+        raise ValueError("--ea-ratio: the ffrf model is axially rigid; --ea-ratio is for ancf")
+    return linearize_ffrf(chain, count=getattr(args, "count", None), **_ffrf_options(args, chain))
+
+
+#: ``--model`` name -> ``(args, chain) -> ModalResult``.
+LINEARIZE_MODELS = {"ancf": ancf_modal, "ffrf": ffrf_modal}
+
+
+def _initial(args, chain: Chain) -> dict:
+    rates = None
+    if args.rates:
+        rates = np.asarray(args.rates, dtype=float)
+        if rates.shape != (chain.n,):
+            raise ValueError(f"--rates: give one joint rate per link ({chain.n}), got {rates.size}")
+        if not np.all(np.isfinite(rates)):
+            raise ValueError("--rates must be finite numbers (rad/s)")
+    if not math.isfinite(args.theta1_deg):
+        raise ValueError(f"--theta1-deg must be finite, got {args.theta1_deg!r}")
+    if args.amplitude is not None and not math.isfinite(args.amplitude):
+        raise ValueError(f"--amplitude must be finite, got {args.amplitude!r}")
+    for flag, v in (("--duration", args.duration), ("--step", args.step)):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{flag} must be a finite number > 0 (s), got {v!r}")
+    if not (0.0 <= args.rho_inf <= 1.0):
+        raise ValueError(f"--rho-inf must be in [0, 1], got {args.rho_inf!r}")
+    return {"rates": rates, "theta1": math.radians(args.theta1_deg), "amplitude": args.amplitude,
+            "duration": args.duration, "step": args.step, "rho_inf": args.rho_inf,
+            "dt_out": args.dt_out}
+
+
+def ancf_history(args, chain: Chain) -> TimeHistory:
+    """``--model ancf`` for simulate."""
+    return exudyn_ancf.simulate(chain, ea_ratio=_ea_ratio(args, exudyn_ancf.DEFAULT_EA_RATIO_TIME),
+                                **_ancf_options(args), **_initial(args, chain))
+
+
+def ffrf_history(args, chain: Chain) -> TimeHistory:
+    """``--model ffrf`` for simulate."""
+    if getattr(args, "ea_ratio", None) is not None:
+        raise ValueError("--ea-ratio: the ffrf model is axially rigid; --ea-ratio is for ancf")
+    return exudyn_ffrf.simulate(chain, **_ffrf_options(args, chain), **_initial(args, chain))
+
+
+#: ``--model`` name -> ``(args, chain) -> TimeHistory``.
+SIMULATE_MODELS = {"ancf": ancf_history, "ffrf": ffrf_history}
+
+
+def add_linearize_options(p) -> None:
+    """The options :func:`linearize_command` reads (shared names plus ``--ea-ratio``, ``--count``)."""
+    add_chain_options(p)
+    add_model_options(p, models=MODEL_NAMES, default="ancf")
+    p.set_defaults(basis=None, modes=None)
+    add_exudyn_options(p)
+    p.add_argument("--count", type=int, default=10, metavar="N",
+                   help="compare the lowest N frequencies (default 10)")
+    add_json_option(p)
+
+
+def add_exudyn_options(p) -> None:
+    """``--ea-ratio``: the one option only the Exudyn models take."""
+    p.add_argument("--ea-ratio", type=float, default=None, metavar="R",
+                   help="ANCF axial stiffness EA = R EI/L^2 (default 1e9 linearize, 1e7 simulate)")
+
+
+def add_time_options(p) -> None:
+    """Initial state and fixed-step integration options of ``simulate``."""
+    p.add_argument("--duration", type=float, default=4.0, metavar="S", help="simulated time (s, default 4)")
+    p.add_argument("--step", type=float, default=1e-3, metavar="H", help="fixed time step (s, default 1e-3)")
+    p.add_argument("--rho-inf", type=float, default=1.0, metavar="R",
+                   help="generalized-alpha spectral radius in [0, 1] (default 1: no numerical damping)")
+    p.add_argument("--rates", type=float, nargs="*", default=None, metavar="W",
+                   help="initial joint rates theta_1'..theta_n' (rad/s, default 0)")
+    p.add_argument("--theta1-deg", type=float, default=0.0, metavar="T",
+                   help="initial angle of link 1 from the x axis (deg, default 0)")
+    p.add_argument("--amplitude", type=float, default=None, metavar="A",
+                   help="initial elastic perturbation (m, default 1e-4 of the chain length)")
+    p.add_argument("--dt-out", type=float, default=None, metavar="S",
+                   help="output interval (s, default every step)")
+    p.add_argument("--out", default=None, metavar="DIR", help="save the history and a plot there")
+
+
+def add_simulate_options(p) -> None:
+    """The options :func:`simulate_command` reads."""
+    add_chain_options(p)
+    add_model_options(p, models=MODEL_NAMES, default="ancf")
+    p.set_defaults(basis=None, modes=None)
+    add_exudyn_options(p)
+    add_time_options(p)
+    add_json_option(p)
+
+
+def _linearize_text(result: ModalResult, payload: dict) -> str:
+    ch = payload["chain"]
+    angles = ", ".join(f"{t:g}" for t in ch["theta_deg"]) or "-"
+    lines = [f"# {result.model} linearization of a {ch['n']}-link {ch['ends']} chain, "
+             f"theta = [{angles}] deg, tip mass {ch['tip_mass']:g}",
+             "# settings: " + "; ".join(f"{k} = {v}" for k, v in result.settings.items()),
+             f"# zero modes: {result.zero_modes} (expected {result.expected_zero_modes}); "
+             f"wall: build {result.wall_s['build']:.3f} s, solve {result.wall_s['solve']:.3f} s"]
+    if result.zero_modes != result.expected_zero_modes:
+        lines.append("# WARNING: the number of zero modes differs from the chain's")
+    lines.append(f"{'k':>3}  {'model (rad/s)':>16}  {'truth (rad/s)':>16}  {'rel. error':>11}")
+    for k, (w, t, e) in enumerate(zip(payload["frequencies_rad_s"], payload["truth_rad_s"],
+                                      payload["relative_error"]), start=1):
+        lines.append(f"{k:>3}  {w:>16.6f}  {t:>16.6f}  {e:>11.3e}")
+    return "\n".join(lines)
+
+
+def linearize_command(args):
+    """``flexchain linearize --model {ancf,ffrf}``: frequencies against the exact chain."""
+    if args.model not in LINEARIZE_MODELS:
+        raise ValueError(f"--model must be one of {', '.join(LINEARIZE_MODELS)}, got {args.model!r}")
+    if getattr(args, "count", None) is not None:
+        _check_int("--count", args.count)
+    chain = chain_from_args(args)
+    result = LINEARIZE_MODELS[args.model](args, chain)
+    truth = truth_frequencies(chain, len(result.frequencies))
+    payload = result.to_dict(truth)
+    payload["truth_zero_modes"] = result.expected_zero_modes
+    return payload, _linearize_text(result, payload)
+
+
+def simulate_command(args):
+    """``flexchain simulate --model {ancf,ffrf}``: a torque-free run from the shared initial state."""
+    if args.model not in SIMULATE_MODELS:
+        raise ValueError(f"--model must be one of {', '.join(SIMULATE_MODELS)}, got {args.model!r}")
+    chain = chain_from_args(args)
+    hist = SIMULATE_MODELS[args.model](args, chain)
+    payload = hist.summary()
+    if args.out:
+        payload["files"] = hist.save(args.out)
+        payload["files"]["png"] = hist.plot(os.path.join(args.out, f"{hist.model}.png"))
+    tip = payload["tip_final"]
+    drift = payload["energy_drift"]
+    lines = [f"# {hist.model} simulation of a {chain.n}-link {chain.ends} chain: {hist.status}",
+             "# settings: " + "; ".join(f"{k} = {v}" for k, v in hist.settings.items()),
+             f"steps          {payload['steps']}",
+             f"t_final (s)    {payload['t_final']}",
+             f"tip_final (m)  {tip}",
+             f"energy_drift   {drift if drift is None else f'{drift:.3e}'}",
+             f"wall_s         {payload['wall_s']:.3f}"]
+    if args.out:
+        lines.append(f"saved          {', '.join(payload['files'].values())}")
+    return payload, "\n".join(lines)
