@@ -13,7 +13,10 @@ spectrum's top is the stiff axial modes of the ANCF cable (max omega^2 ~ 1e13 at
 EA = 1e9 EI/L^2, 16 elements), so it would put the threshold above the first bending
 frequency.  The Jacobians are analytic, and the rigid modes were measured at
 ``|omega^2| <= 6e-17 max|omega^2|`` in every chain tried (pinned/free ends, 2-3 links,
-EA ratios 1e6..1e10), so 100 eps leaves a margin of 4 on one side and of >= 1e5 on the other.
+EA ratios 1e6..1e10), while the first bending omega^2 is ~5e-12 of the largest at 16
+elements and EA = 1e9 EI/L^2: 100 eps leaves a factor of ~300 on the rigid side and ~250
+on the elastic side there (the elastic margin shrinks like elements^-2 x ea_ratio^-1; the
+floating-frame model, with no axial modes, has margins of 1e5 and more).
 The count found is returned with the truth's count (``expected_zero_modes``) beside it.
 """
 from __future__ import annotations

@@ -24,7 +24,6 @@ Integration settings, and why:
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -32,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from sim.history import TimeHistory
-from truth.chain import Chain
+from truth.chain import Chain, _positive
 
 #: Multiple of eps * residual_scale used as Newton's absolute tolerance.
 NEWTON_ABS_EPS_FACTOR = 30.0
@@ -96,15 +95,8 @@ def check_positive_int(name: str, value, minimum: int = 1) -> int:
     return int(value)
 
 
-def check_positive(name: str, value) -> float:
-    """``value`` as a finite float > 0, else ``ValueError`` naming it."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}") from None
-    if not math.isfinite(v) or v <= 0.0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return v
+#: ``value`` as a finite float > 0, else ``ValueError`` naming it (the chain's own check).
+check_positive = _positive
 
 
 @dataclass(frozen=True)
