@@ -2,22 +2,20 @@
 
 ``--model ancf`` and ``--model ffrf`` plug into the two subcommands through
 
-* :data:`LINEARIZE_MODELS`: ``name -> (args, chain) -> ModalResult``, the shape of the
-  ``MODELS`` table of ``scenarios.commands.linearize``;
-* :data:`SIMULATE_MODELS`: ``name -> (args, chain) -> TimeHistory``;
-
-and, until they are wired in, :func:`linearize_command` / :func:`simulate_command`
-``(args) -> (payload, text)`` with the parsers of :func:`add_linearize_options` /
-:func:`add_simulate_options` run them standalone.  JSON keys are the native model's:
-``frequencies_rad_s``, ``truth_rad_s``, ``relative_error`` (linearize) and ``tip_final``,
-``energy_drift``, ``steps``, ``wall_s`` (simulate, the :meth:`TimeHistory.summary`).
+* :data:`LINEARIZE_MODELS`: ``name -> (args, chain) -> ModalResult``, merged into the
+  ``MODELS`` table of :mod:`scenarios.commands.linearize`;
+* :data:`SIMULATE_MODELS`: ``name -> (args, chain) -> TimeHistory``, for the ``simulate``
+  subcommand's table; until that subcommand exists, :func:`simulate_command`
+  ``(args) -> (payload, text)`` with the parser of :func:`add_simulate_options` runs them
+  standalone.  Its JSON keys are the native model's: ``tip_final``, ``energy_drift``,
+  ``steps``, ``wall_s`` (:meth:`TimeHistory.summary`).
 
 Options beyond the shared ones (:mod:`scenarios.options`):
 
 ``--ea-ratio R``
     ANCF axial stiffness EA = R EI / L^2 (default 1e9 for linearize, 1e7 for simulate).
 ``--count N``
-    linearize: compare the lowest N frequencies (default 10).
+    linearize: compare the lowest N frequencies (default 10 for the Exudyn models).
 ``--duration``, ``--step``, ``--rho-inf``, ``--rates``, ``--theta1-deg``, ``--amplitude``, ``--dt-out``
     simulate: simulated time (s, default 4), fixed step (s, default 1e-3), generalized-alpha
     spectral radius (default 1), joint rates theta_1'..theta_n' (rad/s, default 0), link 1's
@@ -26,11 +24,11 @@ Options beyond the shared ones (:mod:`scenarios.options`):
 ``--out DIR``
     simulate: save the history (npz, csv, json) and a PNG there.
 
-``--basis`` and ``--modes`` for ``--model ffrf``: any of :data:`sim.exudyn_ffrf.BASES`
-and N >= 1; when ``args.basis`` / ``args.modes`` is None (the parsers here set those
-defaults) the model's own defaults, ``clamped-free-static`` and 8.  Under a parser whose
-defaults are the native model's (``mass-augmented``, 5), that is what ffrf gets.  ``--modes`` is ignored by ancf (it has
-``--elements``); ``--elements`` with ffrf is an error.
+``--basis`` and ``--modes`` of ``--model ffrf`` are the shared options with the shared
+defaults (``mass-augmented``, 5, the native model's); the floating-frame Python API's own
+defaults are ``clamped-free-static`` and 8.  ``--modes`` is ignored by ancf (it has
+``--elements``); ``--elements`` with ffrf is an error.  When ``args.basis`` / ``args.modes``
+is None the API defaults apply.
 """
 from __future__ import annotations
 
@@ -39,7 +37,7 @@ import os
 
 import numpy as np
 
-from linearize.exudyn import linearize_ancf, linearize_ffrf, truth_frequencies
+from linearize.exudyn import linearize_ancf, linearize_ffrf
 from linearize.modal import ModalResult
 from scenarios.options import (add_chain_options, add_json_option, add_model_options,
                                chain_from_args)
@@ -48,6 +46,8 @@ from sim.history import TimeHistory
 from truth.chain import Chain
 
 MODEL_NAMES = ("ancf", "ffrf")
+#: Frequencies compared by ``linearize`` unless ``--count`` says otherwise.
+DEFAULT_COUNT = 10
 
 
 def _check_int(flag: str, value, minimum: int = 1) -> int:
@@ -83,18 +83,23 @@ def _ea_ratio(args, default: float) -> float:
     return float(r)
 
 
+def _count(args) -> int:
+    c = getattr(args, "count", None)
+    return DEFAULT_COUNT if c is None else _check_int("--count", c)
+
+
 def ancf_modal(args, chain: Chain) -> ModalResult:
-    """``--model ancf`` for linearize."""
+    """``--model ancf`` for linearize: the lowest ``--count`` frequencies."""
     opts = _ancf_options(args)
     return linearize_ancf(chain, ea_ratio=_ea_ratio(args, exudyn_ancf.DEFAULT_EA_RATIO),
-                          count=getattr(args, "count", None), **opts)
+                          count=_count(args), **opts)
 
 
 def ffrf_modal(args, chain: Chain) -> ModalResult:
-    """``--model ffrf`` for linearize."""
+    """``--model ffrf`` for linearize: the lowest ``--count`` frequencies."""
     if getattr(args, "ea_ratio", None) is not None:
         raise ValueError("--ea-ratio: the ffrf model is axially rigid; --ea-ratio is for ancf")
-    return linearize_ffrf(chain, count=getattr(args, "count", None), **_ffrf_options(args, chain))
+    return linearize_ffrf(chain, count=_count(args), **_ffrf_options(args, chain))
 
 
 #: ``--model`` name -> ``(args, chain) -> ModalResult``.
@@ -140,17 +145,6 @@ def ffrf_history(args, chain: Chain) -> TimeHistory:
 SIMULATE_MODELS = {"ancf": ancf_history, "ffrf": ffrf_history}
 
 
-def add_linearize_options(p) -> None:
-    """The options :func:`linearize_command` reads (shared names plus ``--ea-ratio``, ``--count``)."""
-    add_chain_options(p)
-    add_model_options(p, models=MODEL_NAMES, default="ancf")
-    p.set_defaults(basis=None, modes=None)
-    add_exudyn_options(p)
-    p.add_argument("--count", type=int, default=10, metavar="N",
-                   help="compare the lowest N frequencies (default 10)")
-    add_json_option(p)
-
-
 def add_exudyn_options(p) -> None:
     """``--ea-ratio``: the one option only the Exudyn models take."""
     p.add_argument("--ea-ratio", type=float, default=None, metavar="R",
@@ -178,41 +172,9 @@ def add_simulate_options(p) -> None:
     """The options :func:`simulate_command` reads."""
     add_chain_options(p)
     add_model_options(p, models=MODEL_NAMES, default="ancf")
-    p.set_defaults(basis=None, modes=None)
     add_exudyn_options(p)
     add_time_options(p)
     add_json_option(p)
-
-
-def _linearize_text(result: ModalResult, payload: dict) -> str:
-    ch = payload["chain"]
-    angles = ", ".join(f"{t:g}" for t in ch["theta_deg"]) or "-"
-    lines = [f"# {result.model} linearization of a {ch['n']}-link {ch['ends']} chain, "
-             f"theta = [{angles}] deg, tip mass {ch['tip_mass']:g}",
-             "# settings: " + "; ".join(f"{k} = {v}" for k, v in result.settings.items()),
-             f"# zero modes: {result.zero_modes} (expected {result.expected_zero_modes}); "
-             f"wall: build {result.wall_s['build']:.3f} s, solve {result.wall_s['solve']:.3f} s"]
-    if result.zero_modes != result.expected_zero_modes:
-        lines.append("# WARNING: the number of zero modes differs from the chain's")
-    lines.append(f"{'k':>3}  {'model (rad/s)':>16}  {'truth (rad/s)':>16}  {'rel. error':>11}")
-    for k, (w, t, e) in enumerate(zip(payload["frequencies_rad_s"], payload["truth_rad_s"],
-                                      payload["relative_error"]), start=1):
-        lines.append(f"{k:>3}  {w:>16.6f}  {t:>16.6f}  {e:>11.3e}")
-    return "\n".join(lines)
-
-
-def linearize_command(args):
-    """``flexchain linearize --model {ancf,ffrf}``: frequencies against the exact chain."""
-    if args.model not in LINEARIZE_MODELS:
-        raise ValueError(f"--model must be one of {', '.join(LINEARIZE_MODELS)}, got {args.model!r}")
-    if getattr(args, "count", None) is not None:
-        _check_int("--count", args.count)
-    chain = chain_from_args(args)
-    result = LINEARIZE_MODELS[args.model](args, chain)
-    truth = truth_frequencies(chain, len(result.frequencies))
-    payload = result.to_dict(truth)
-    payload["truth_zero_modes"] = result.expected_zero_modes
-    return payload, _linearize_text(result, payload)
 
 
 def simulate_command(args):

@@ -1,4 +1,4 @@
-"""CLI glue of the Exudyn models: options, JSON keys, errors."""
+"""CLI of the Exudyn models: ``flexchain linearize --model ancf|ffrf`` and the simulate glue."""
 import argparse
 import json
 import os
@@ -7,28 +7,35 @@ import numpy as np
 import pytest
 
 from scenarios import exudyn_cli
-from scenarios.cli import _jsonable
+from scenarios.cli import _jsonable, main
 
 pytestmark = pytest.mark.exudyn
 
 
 def _parse(kind, argv):
+    if kind == "linearize":
+        from scenarios.cli import build_parser
+        return build_parser().parse_args(["linearize", *argv])
     p = argparse.ArgumentParser()
-    (exudyn_cli.add_linearize_options if kind == "linearize" else exudyn_cli.add_simulate_options)(p)
+    exudyn_cli.add_simulate_options(p)
     return p.parse_args(argv)
 
 
+def _command(kind, args):
+    return args.func(args) if kind == "linearize" else exudyn_cli.simulate_command(args)
+
+
 def _run(kind, argv):
-    args = _parse(kind, argv)
-    cmd = exudyn_cli.linearize_command if kind == "linearize" else exudyn_cli.simulate_command
-    payload, text = cmd(args)
+    payload, text = _command(kind, _parse(kind, argv))
     json.dumps(_jsonable(payload))  # strict JSON after the CLI's cleaning
     return payload, text
 
 
 @pytest.mark.parametrize("argv, model, settings", [
     (["--model", "ancf", "--elements", "6", "--theta-deg", "30"], "ancf", {"elements": 6, "ea_ratio": 1e9}),
-    (["--model", "ffrf", "--theta-deg", "30"], "ffrf", {"modes": 8, "basis": "clamped-free-static"}),
+    (["--model", "ffrf", "--theta-deg", "30"], "ffrf", {"modes": 5, "basis": "mass-augmented"}),
+    (["--model", "ffrf", "--modes", "8", "--basis", "clamped-free-static", "--theta-deg", "90"],
+     "ffrf", {"modes": 8, "basis": "clamped-free-static"}),
     (["--model", "ffrf", "--modes", "4", "--basis", "mass-augmented", "--theta-deg", "30", "-60"],
      "ffrf", {"modes": 4, "basis": "mass-augmented"}),
 ])
@@ -44,6 +51,22 @@ def test_linearize_json_keys(argv, model, settings):
     assert np.max(np.abs(err)) < 5e-3
     assert payload["zero_modes"] == payload["expected_zero_modes"] == payload["truth_zero_modes"]
     assert "rel. error" in text and model in text
+
+
+def test_linearize_through_main_json(capsys):
+    code = main(["linearize", "--model", "ancf", "--elements", "8", "--theta-deg", "30", "-60",
+                 "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0 and err == ""
+    d = json.loads(out)
+    assert len(d["frequencies_rad_s"]) == exudyn_cli.DEFAULT_COUNT
+    assert d["zero_modes"] == 3 and np.max(np.abs(d["relative_error"])) < 5e-3
+
+
+def test_linearize_error_exits_2(capsys):
+    code = main(["linearize", "--model", "ffrf", "--elements", "4"])
+    _, err = capsys.readouterr()
+    assert code == 2 and "--elements" in err and "Traceback" not in err
 
 
 def test_linearize_ends_and_links():
@@ -90,15 +113,15 @@ def test_simulate_ffrf():
 ])
 def test_errors_name_the_option(kind, argv, word):
     args = _parse(kind, argv)
-    cmd = exudyn_cli.linearize_command if kind == "linearize" else exudyn_cli.simulate_command
     with pytest.raises(ValueError, match=word):
-        cmd(args)
+        _command(kind, args)
 
 
 def test_model_tables_plug_into_a_models_dict():
     """The subcommands' MODELS tables take (args, chain) -> result; ours have that shape."""
     from truth.chain import Chain
-    args = _parse("linearize", ["--model", "ancf", "--elements", "4", "--count", "3"])
+    args = _parse("simulate", ["--model", "ancf", "--elements", "4"])
+    args.count = 3
     chain = Chain.uniform(2, "pinned-free", theta=0.5)
     for name, fn in exudyn_cli.LINEARIZE_MODELS.items():
         args.model = name

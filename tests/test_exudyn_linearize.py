@@ -187,3 +187,18 @@ def test_bad_input_names_the_parameter():
         linearize(chain, "fem")
     with pytest.raises(ValueError, match="chain"):
         exudyn_ancf.AncfModel("two links")
+
+
+@pytest.mark.parametrize("basis", ["clamped-free", "pinned-free", "mass-augmented", "free-free"])
+@pytest.mark.parametrize("chain", [Chain.uniform(2, "pinned-free", theta=30 * DEG, tip_mass=0.3),
+                                   Chain.uniform(3, "pinned-free", theta=(30 * DEG, -60 * DEG))],
+                         ids=["2PF-tip", "3PF"])
+def test_ffrf_equals_native_assumed_modes_set_by_set(chain, basis):
+    """The same shapes in two formulations: Exudyn's floating frame (3D frames, constraints
+    projected out, point-mass quadrature) and the native assumed-modes linearization
+    (joint angles and modal coordinates, closed-form modal integrals).  Measured 1e-15 ..
+    1e-11 (clamped-free, whose mass matrix is the worst conditioned)."""
+    from linearize import amm
+    native = amm.linearize(chain, basis, 5).frequencies
+    ffrf = linearize_ffrf(chain, modes=5, basis=basis).frequencies[:len(native)]
+    assert np.max(np.abs(ffrf / native - 1)) < 1e-10

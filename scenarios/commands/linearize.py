@@ -1,18 +1,23 @@
 """``flexchain linearize``: natural frequencies of a linearized model against the exact chain.
 
 One subcommand for every linearized model: ``--model`` picks an entry of :data:`MODELS`
-(``amm`` here; the Exudyn models add theirs), each a function ``(args, chain) -> ModalResult``.
-The truth column is the exact chain (:func:`truth.solve.natural_frequencies`, ``form="exact"``)
-with as many frequencies as the model has.
+(``amm``; the Exudyn models ``ancf`` and ``ffrf`` from :mod:`scenarios.exudyn_cli`), each a
+function ``(args, chain) -> ModalResult``.  The truth column is the exact chain
+(:func:`truth.solve.natural_frequencies`, ``form="exact"``) with as many frequencies as the
+model returns: all of them for ``amm``, ``--count`` (default 10) for the Exudyn models,
+whose spectra run to thousands of discretization and axial modes.
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 from linearize import amm
+from linearize.exudyn import expected_zero_modes, truth_frequencies
 from linearize.modal import ModalResult
+from scenarios import exudyn_cli
 from scenarios.options import (add_chain_options, add_json_option, add_model_options,
                                chain_from_args)
 from truth.chain import Chain
-from truth.solve import natural_frequencies
 
 
 def _amm(args, chain: Chain) -> ModalResult:
@@ -28,7 +33,7 @@ def _amm(args, chain: Chain) -> ModalResult:
 
 
 #: ``--model`` name -> builder ``(args, chain) -> ModalResult``.
-MODELS = {"amm": _amm}
+MODELS = {"amm": _amm, **exudyn_cli.LINEARIZE_MODELS}
 
 
 def register(subparsers) -> None:
@@ -37,6 +42,9 @@ def register(subparsers) -> None:
         description=__doc__.splitlines()[0])
     add_chain_options(p)
     add_model_options(p, models=tuple(MODELS), default="amm")
+    exudyn_cli.add_exudyn_options(p)
+    p.add_argument("--count", type=int, default=None, metavar="N",
+                   help="compare the lowest N frequencies (default: all for amm, 10 for ancf/ffrf)")
     add_json_option(p)
     p.set_defaults(func=run)
 
@@ -47,8 +55,8 @@ def _text(result: ModalResult, payload: dict) -> str:
     lines = [f"# {result.model} linearization of a {ch['n']}-link {ch['ends']} chain, "
              f"theta = [{angles}] deg, tip mass {ch['tip_mass']:g}",
              "# settings: " + "; ".join(f"{k} = {v}" for k, v in result.settings.items()),
-             f"# zero modes: {result.zero_modes} (expected {result.expected_zero_modes}); "
-             f"cond(M) = {result.mass_condition:.3e}"]
+             f"# zero modes: {result.zero_modes} (expected {result.expected_zero_modes})"
+             + ("" if result.mass_condition is None else f"; cond(M) = {result.mass_condition:.3e}")]
     if result.zero_modes != result.expected_zero_modes:
         lines.append("# WARNING: the number of zero modes differs from the chain's")
     lines.append(f"{'k':>3}  {'model (rad/s)':>16}  {'truth (rad/s)':>16}  {'rel. error':>11}")
@@ -60,9 +68,14 @@ def _text(result: ModalResult, payload: dict) -> str:
 
 def run(args):
     """Build the chain, linearize it with ``args.model``, compare with the exact chain."""
+    if args.count is not None and args.count < 1:
+        raise ValueError(f"--count must be an integer >= 1, got {args.count}")
     chain = chain_from_args(args)
     result = MODELS[args.model](args, chain)
-    truth = natural_frequencies(chain, count=max(1, len(result.frequencies)), form="exact")
-    payload = result.to_dict(truth.frequencies[:len(result.frequencies)])
-    payload["truth_zero_modes"] = truth.zero_modes
+    if args.count is not None:
+        result = replace(result, frequencies=result.frequencies[:args.count])
+    # truth_frequencies asks for a few more roots than it keeps: see its docstring
+    truth = truth_frequencies(chain, max(1, len(result.frequencies)))
+    payload = result.to_dict(truth)
+    payload["truth_zero_modes"] = expected_zero_modes(chain)
     return payload, _text(result, payload)
