@@ -48,6 +48,8 @@ from truth.chain import Chain
 MODEL_NAMES = ("ancf", "ffrf")
 #: Frequencies compared by ``linearize`` unless ``--count`` says otherwise.
 DEFAULT_COUNT = 10
+#: Fixed step (s) of the Exudyn runs when ``--step`` is not given.
+DEFAULT_STEP = 1e-3
 
 
 def _check_int(flag: str, value, minimum: int = 1) -> int:
@@ -118,13 +120,16 @@ def _initial(args, chain: Chain) -> dict:
         raise ValueError(f"--theta1-deg must be finite, got {args.theta1_deg!r}")
     if args.amplitude is not None and not math.isfinite(args.amplitude):
         raise ValueError(f"--amplitude must be finite, got {args.amplitude!r}")
-    for flag, v in (("--duration", args.duration), ("--step", args.step)):
+    step = DEFAULT_STEP if args.step is None else args.step
+    for flag, v in (("--duration", args.duration), ("--step", step)):
         if not (math.isfinite(v) and v > 0):
             raise ValueError(f"{flag} must be a finite number > 0 (s), got {v!r}")
+    if args.dt_out is not None and not (math.isfinite(args.dt_out) and args.dt_out > 0):
+        raise ValueError(f"--dt-out must be a finite number > 0 (s), got {args.dt_out!r}")
     if not (0.0 <= args.rho_inf <= 1.0):
         raise ValueError(f"--rho-inf must be in [0, 1], got {args.rho_inf!r}")
     return {"rates": rates, "theta1": math.radians(args.theta1_deg), "amplitude": args.amplitude,
-            "duration": args.duration, "step": args.step, "rho_inf": args.rho_inf,
+            "duration": args.duration, "step": step, "rho_inf": args.rho_inf,
             "dt_out": args.dt_out}
 
 
@@ -154,7 +159,7 @@ def add_exudyn_options(p) -> None:
 def add_time_options(p) -> None:
     """Initial state and fixed-step integration options of ``simulate``."""
     p.add_argument("--duration", type=float, default=4.0, metavar="S", help="simulated time (s, default 4)")
-    p.add_argument("--step", type=float, default=1e-3, metavar="H", help="fixed time step (s, default 1e-3)")
+    p.add_argument("--step", type=float, default=None, metavar="H", help="fixed time step (s, default 1e-3)")
     p.add_argument("--rho-inf", type=float, default=1.0, metavar="R",
                    help="generalized-alpha spectral radius in [0, 1] (default 1: no numerical damping)")
     p.add_argument("--rates", type=float, nargs="*", default=None, metavar="W",

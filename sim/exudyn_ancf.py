@@ -284,16 +284,6 @@ def build(model: AncfModel, state: AncfState | None = None, sensors: bool = Fals
                             wall_build=time.perf_counter() - t0)
 
 
-def _check_closed_loop(chain: Chain, state: AncfState):
-    """A pinned outboard end needs a state whose tip does not move."""
-    if chain.outboard == "pinned":
-        v_tip = state.velocity[-1][-1, :2]
-        scale = max(1.0, max(abs(r) for r in state.rates) * chain.total_length) if state.rates else 1.0
-        if np.linalg.norm(v_tip) > 1e-12 * scale:
-            raise ValueError("rates: a chain pinned at its outboard end needs joint rates that leave "
-                             f"the tip at rest; these move it at {np.linalg.norm(v_tip):.3g} m/s")
-
-
 def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSettings,
             theta1: float) -> TimeHistory:
     """Sensor records of an ANCF run -> :class:`TimeHistory` (joint angles at the roots)."""
@@ -357,10 +347,5 @@ def simulate(chain: Chain, *, elements: int = DEFAULT_ELEMENTS, ea_ratio: float 
     step_settings = run.StepSettings.from_dt_out(duration=duration, step=step, rho_inf=rho_inf,
                                                  dt_out=dt_out, linear_solver=linear_solver)
     state = initial_coordinates(model, theta1=theta1, rates=rates, amplitude=amplitude)
-    _check_closed_loop(chain, state)
-    system = build(model, state, sensors=True)
-    record = run.run_dynamic(system, step_settings)
-    hist = convert(system, record, step_settings, float(theta1))
-    hist.settings.update({"theta1": float(theta1), "rates": [float(r) for r in state.rates],
-                          "amplitude": state.amplitude})
-    return hist
+    run.check_tip_at_rest(chain, state.velocity[-1][-1, :2], state.rates)
+    return run.run_and_convert(build(model, state, sensors=True), step_settings, convert, state)

@@ -39,6 +39,17 @@ origin is the link's joint end (x = 0; every shape vanishes there).  Pins are
 nodes (end nodes 0 and 1), ground pins to a ground ``MarkerBodyPosition``.  Joint angles are
 the frame angles: theta_1 = frame 1 from the ground x axis, theta_i = frame i minus frame
 i-1.
+
+The model is the linear floating frame: no geometric stiffening (no foreshortening of the
+shapes), like the native assumed-modes model without it.  Measured in time
+(``benchmarks/bench_exudyn.py``; 2-link coast at 30 deg, rates 0.5 and -1.0 rad/s, 4 s,
+h = 1e-3): the final tip differs from the ANCF chain (32 elements) by ~6e-5 m with the
+pinned-free or mass-augmented bases, but by 2.7e-4..2.9e-4 m with ``clamped-free-static``
+(5..8 modes): the missing stiffening acts more on cantilever shapes.  The energy error of
+the trapezoidal rule falls like h^2 in every basis but is larger with clamped-free shapes,
+which couple the chain's highest frequencies (1.4e3 rad/s with 8 modes) to the frame
+rotations: drift 8.8e-7 (mass-augmented, 5 modes), 6.7e-6 (clamped-free-static, 5),
+4.8e-5 (clamped-free-static, 8).
 """
 from __future__ import annotations
 
@@ -387,11 +398,13 @@ def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = Fals
                 sens[f"{tag}{i}"] = add(ii.SensorBody(bodyNumber=d["oFFRFreducedOrder"], outputVariableType=var,
                                                       storeInternal=True, writeToFile=False))
     mbs.Assemble()
-    kmax = max(float(np.max(np.abs(b.stiffness))) for b in bases)
     layout = {"ground": ground, "links": links, "joints": joints, "sensors": sens,
               "modes": [b.modes for b in bases]}
     return run.ExudynSystem(SC=SC, mbs=mbs, model="ffrf", chain=chain, settings=model.settings(),
-                            layout=layout, residual_scale=kmax * chain.total_length,
+                            # no stiff term acts on coordinates of size L (the reduced
+                            # stiffness multiplies modal coordinates ~ A): Exudyn's own
+                            # absolute tolerance, 1e-10, is above the round-off floor
+                            layout=layout, residual_scale=0.0,
                             wall_build=time.perf_counter() - t0)
 
 
@@ -455,25 +468,14 @@ def simulate(chain: Chain, *, modes: int = DEFAULT_MODES, basis: str = DEFAULT_B
                                                  dt_out=dt_out, linear_solver=linear_solver)
     bases = model.link_bases()
     state = initial_coordinates(model, bases, theta1=theta1, rates=rates, amplitude=amplitude)
-    _check_closed_loop(chain, state, bases)
-    system = build(model, state, sensors=True, bases=bases)
-    record = run.run_dynamic(system, step_settings)
-    hist = convert(system, record, step_settings, float(theta1))
-    hist.settings.update({"theta1": float(theta1), "rates": [float(r) for r in state.rates],
-                          "amplitude": state.amplitude})
-    return hist
+    run.check_tip_at_rest(chain, _tip_velocity(state, bases[-1]), state.rates)
+    return run.run_and_convert(build(model, state, sensors=True, bases=bases), step_settings,
+                               convert, state)
 
 
-def _check_closed_loop(chain: Chain, state: FfrfState, bases):
-    """A pinned outboard end needs a state whose tip does not move."""
-    if chain.outboard != "pinned":
-        return
+def _tip_velocity(state: FfrfState, basis: LinkBasis) -> np.ndarray:
+    """Initial velocity of the outboard tip (mesh node 1 of the last link)."""
     x, y, ang = state.frames[-1]
     vx, vy, om = state.frame_rates[-1]
-    b = bases[-1]
-    rel = _rot(ang) @ np.array([b.x[1], b.shapes[1] @ state.modal[-1]])
-    v_tip = np.array([vx, vy]) + om * _perp(rel)
-    scale = max(1.0, max((abs(r) for r in state.rates), default=0.0) * chain.total_length)
-    if np.linalg.norm(v_tip) > 1e-12 * scale:
-        raise ValueError("rates: a chain pinned at its outboard end needs joint rates that leave "
-                         f"the tip at rest; these move it at {np.linalg.norm(v_tip):.3g} m/s")
+    rel = _rot(ang) @ np.array([basis.x[1], basis.shapes[1] @ state.modal[-1]])
+    return np.array([vx, vy]) + om * _perp(rel)

@@ -224,6 +224,30 @@ def run_dynamic(system: ExudynSystem, run: StepSettings) -> RunRecord:
     return RunRecord(data=data, stats=stats, status=status)
 
 
+def check_tip_at_rest(chain: Chain, v_tip, rates) -> None:
+    """A chain pinned at its outboard end can only start with its tip at rest."""
+    if chain.outboard != "pinned":
+        return
+    speed = float(np.linalg.norm(v_tip))
+    scale = max(1.0, max((abs(r) for r in rates), default=0.0) * chain.total_length)
+    if speed > 1e-12 * scale:
+        raise ValueError("rates: a chain pinned at its outboard end needs joint rates that leave "
+                         f"the tip at rest; these move it at {speed:.3g} m/s")
+
+
+def run_and_convert(system: ExudynSystem, step: StepSettings, convert, state) -> TimeHistory:
+    """Integrate a built system, convert its sensors, and record the initial state used.
+
+    ``convert(system, record, step, theta1) -> TimeHistory`` is the model's read-out;
+    ``state`` has ``theta1``, ``rates`` and ``amplitude``.
+    """
+    record = run_dynamic(system, step)
+    hist = convert(system, record, step, state.theta1)
+    hist.settings.update({"theta1": state.theta1, "rates": [float(r) for r in state.rates],
+                          "amplitude": state.amplitude})
+    return hist
+
+
 def sensor_series(record: RunRecord, names) -> tuple[np.ndarray, list[np.ndarray]]:
     """Common time axis and values of several sensors (rows cut to the shortest record)."""
     arrs = [np.atleast_2d(record.data[n]) for n in names]
