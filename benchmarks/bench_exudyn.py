@@ -40,8 +40,7 @@ import numpy as np  # noqa: E402
 
 import bench_truth  # noqa: E402  (a sibling script: the machine description)
 
-from linearize.exudyn import (RIGID_RTOL, linearize_ancf, omega_squared,  # noqa: E402
-                              truth_frequencies)
+from linearize.exudyn import RIGID_RTOL, linearize_ancf, omega_squared  # noqa: E402
 from sim import exudyn_ancf, exudyn_ffrf  # noqa: E402
 from truth.chain import Chain  # noqa: E402
 from truth.solve import natural_frequencies  # noqa: E402
@@ -178,7 +177,7 @@ def main(argv=None):
     a = p.parse_args(argv)
     print(f"machine: {machine()}")
     chain = Chain.uniform(2, "pinned-free", theta=30 * DEG)
-    truth = truth_frequencies(chain, 6)
+    truth = natural_frequencies(chain, count=6).frequencies
     print(f"chain: 2-link pinned-free, theta2 = 30 deg; truth {np.round(truth, 6).tolist()}")
     g = "{:.3g}"
     e = "{:.2e}"

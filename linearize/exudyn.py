@@ -48,17 +48,6 @@ def expected_zero_modes(chain: Chain) -> int:
     return natural_frequencies(chain, count=1).zero_modes
 
 
-def truth_frequencies(chain: Chain, count: int) -> np.ndarray:
-    """The first ``count`` exact frequencies.
-
-    Asks the truth for ``count + 4`` and keeps ``count``: on main (d8af42c)
-    ``natural_frequencies(count=k)`` can return a wrong k-th value when the k-th root is
-    part of a multiple root (3-link pinned-pinned at (30, 60) deg, k = 10: the double root
-    157.91 is skipped and 165.62 returned), while a larger count gets it right.
-    """
-    return natural_frequencies(chain, count=int(count) + 4).frequencies[:int(count)]
-
-
 def _result(system, chain, model, settings, t_solve, count):
     w2 = omega_squared(system)
     wall_solve = time.perf_counter() - t_solve

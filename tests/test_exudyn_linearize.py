@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from linearize.exudyn import (RIGID_RTOL, linearize, linearize_ancf, linearize_ffrf,
-                              omega_squared, truth_frequencies)
+                              omega_squared)
 from sim import exudyn_ancf, exudyn_ffrf
 from truth.chain import Chain
 from truth.solve import natural_frequencies
@@ -23,7 +23,7 @@ CHAINS = {
 
 
 def _max_error(result, chain, k=6):
-    truth = truth_frequencies(chain, k)
+    truth = natural_frequencies(chain, count=k).frequencies
     return float(np.max(np.abs(result.relative_error(truth))[:k]))
 
 
@@ -50,7 +50,7 @@ def test_ffrf_default_modes_first_six_within_5e4(name):
 def test_signed_angles_are_told_apart():
     """(30, 60) and (30, -60) differ by far more than either model's error."""
     a, b = CHAINS["3PF-30,60"], CHAINS["3PF-30,-60"]
-    ta, tb = truth_frequencies(a, 6), truth_frequencies(b, 6)
+    ta, tb = natural_frequencies(a, count=6).frequencies, natural_frequencies(b, count=6).frequencies
     gap = np.max(np.abs(ta - tb) / ta)
     assert gap > 0.03
     for model in ("ancf", "ffrf"):
@@ -68,7 +68,7 @@ def test_ancf_converges_like_h4():
     shift and round-off.
     """
     chain = Chain.uniform(2, "pinned-free", theta=30 * DEG)
-    truth = truth_frequencies(chain, 5)
+    truth = natural_frequencies(chain, count=5).frequencies
     elements = np.array([6, 8, 12, 16])
     errs = np.array([linearize_ancf(chain, elements=int(e), count=5).relative_error(truth)
                      for e in elements])
@@ -87,7 +87,7 @@ def test_ancf_converges_like_h4():
 ])
 def test_ffrf_converges_with_modes(basis, lo, hi):
     chain = Chain.uniform(2, "pinned-free", theta=30 * DEG)
-    truth = truth_frequencies(chain, 4)
+    truth = natural_frequencies(chain, count=4).frequencies
     modes = np.array([4, 6, 8, 12])
     errs = np.array([linearize_ffrf(chain, modes=int(m), basis=basis, count=4).relative_error(truth)
                      for m in modes])
@@ -99,7 +99,7 @@ def test_ffrf_converges_with_modes(basis, lo, hi):
 def test_ffrf_family_error_ordering():
     """At equal N the mass-augmented family beats pinned-free and clamped-free (Table 1's lesson)."""
     chain = Chain.uniform(2, "pinned-free", theta=30 * DEG)
-    truth = truth_frequencies(chain, 6)
+    truth = natural_frequencies(chain, count=6).frequencies
     err = {b: np.max(np.abs(linearize_ffrf(chain, modes=5, basis=b, count=6).relative_error(truth)))
            for b in ("mass-augmented", "pinned-free", "clamped-free")}
     assert err["mass-augmented"] < 0.05 * err["pinned-free"]
@@ -148,8 +148,8 @@ def test_ancf_ea_ratio_shift_falls_like_one_over_ratio():
 
 def test_tip_mass_is_carried():
     chain = Chain.uniform(2, "pinned-free", theta=30 * DEG, tip_mass=0.5)
-    truth = truth_frequencies(chain, 6)
-    bare = truth_frequencies(chain.__class__(chain.links, theta=chain.theta), 6)
+    truth = natural_frequencies(chain, count=6).frequencies
+    bare = natural_frequencies(chain.__class__(chain.links, theta=chain.theta), count=6).frequencies
     assert np.max(np.abs(truth - bare) / truth) > 0.1
     for model, opts in (("ancf", {"elements": 16}), ("ffrf", {})):
         assert np.max(np.abs(linearize(chain, model, count=6, **opts).relative_error(truth))) < 2e-4

@@ -12,12 +12,12 @@ from __future__ import annotations
 from dataclasses import replace
 
 from linearize import amm
-from linearize.exudyn import expected_zero_modes, truth_frequencies
 from linearize.modal import ModalResult
 from scenarios import exudyn_cli
 from scenarios.options import (add_chain_options, add_json_option, add_model_options,
                                chain_from_args)
 from truth.chain import Chain
+from truth.solve import natural_frequencies
 
 
 def _amm(args, chain: Chain) -> ModalResult:
@@ -74,8 +74,7 @@ def run(args):
     result = MODELS[args.model](args, chain)
     if args.count is not None:
         result = replace(result, frequencies=result.frequencies[:args.count])
-    # truth_frequencies asks for a few more roots than it keeps: see its docstring
-    truth = truth_frequencies(chain, max(1, len(result.frequencies)))
-    payload = result.to_dict(truth)
-    payload["truth_zero_modes"] = expected_zero_modes(chain)
+    truth = natural_frequencies(chain, count=max(1, len(result.frequencies)), form="exact")
+    payload = result.to_dict(truth.frequencies[:len(result.frequencies)])
+    payload["truth_zero_modes"] = truth.zero_modes
     return payload, _text(result, payload)
