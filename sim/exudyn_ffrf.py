@@ -1,0 +1,481 @@
+"""The chain as Exudyn floating-frame bodies: one ``ObjectFFRFreducedOrder`` per link, in the plane.
+
+Exudyn has no planar floating-frame object, and this model needs no mesher.  Each link is
+
+* a *line of mesh nodes* on its undeformed axis (body frame x): node 0 at x = 0 and node 1
+  at x = L carry the pins (and the tip mass), then Gauss-Legendre points along the link;
+* a diagonal nodal mass matrix: ``rho * weight`` at every Gauss point (zero at the end
+  nodes, the tip mass at node 1 of the last link).  With as many points as
+  ``sim.modes.quadrature_points`` asks for, this quadrature integrates ``int rho |v|^2 dx``
+  of the shapes to round-off, so the floating-frame inertia terms Exudyn derives from the
+  point set (total mass, first and second moments, mode-rigid coupling, modal mass) are
+  those of the Euler-Bernoulli link;
+* a mode basis of transverse shapes in the body frame (body y; axial and z parts zero, so
+  the link is axially rigid, as in the truth), handed with the masses and a (zero) nodal
+  stiffness to ``FEMinterface``; ``ObjectFFRFreducedOrderInterface(...).AddObjectFFRFreducedOrder``
+  forms the floating-frame terms.  The strain energy of the shapes lives in the beam's
+  curvature, which a set of translational nodes cannot carry, so the reduced stiffness is set
+  from the beam directly, ``int EI psi_i'' psi_j'' dx`` (:func:`link_basis`).
+
+Mode families per link (``basis``), N = ``modes`` elastic shapes each, all from
+:mod:`sim.modes` (the native model's shapes, so the two models can be compared set by set):
+
+``clamped-free-static`` (default)
+    N - 1 clamped-free (cantilever) eigenmodes plus the static tip-deflection mode (the
+    deflection under a transverse tip force), re-diagonalised by a Rayleigh-Ritz solve in
+    their span (same space, M-orthonormal and K-orthogonal).  The frame is the root tangent
+    (w(0) = w'(0) = 0), as in :mod:`sim.initial`, whose initial bend is exactly the static
+    shape.
+``clamped-free``, ``pinned-free``, ``mass-augmented``, ``free-free``
+    :data:`sim.modes.FAMILIES`, joint-relative (``psi = phi - phi(0)``, which changes only
+    free-free shapes), ``mass-augmented`` with a tip mass equal to the mass outboard of the
+    link.
+
+The frame node is a ``NodeRigidBodyRxyz``; its z translation and x, y rotations are held
+by ``CoordinateConstraint``s, so each link keeps 3 rigid coordinates (x, y and the angle
+about z, which has no Tait-Bryan singularity while the other two are zero).  The frame
+origin is the link's joint end (x = 0; every shape vanishes there).  Pins are
+``ObjectJointRevolute2D`` between ``MarkerSuperElementPosition`` markers on single mesh
+nodes (end nodes 0 and 1), ground pins to a ground ``MarkerBodyPosition``.  Joint angles are
+the frame angles: theta_1 = frame 1 from the ground x axis, theta_i = frame i minus frame
+i-1.
+
+The model is the linear floating frame: no geometric stiffening (no foreshortening of the
+shapes), like the native assumed-modes model without it.  Measured in time
+(``benchmarks/bench_exudyn.py``; 2-link coast at 30 deg, rates 0.5 and -1.0 rad/s, 4 s,
+h = 1e-3): the final tip differs from the ANCF chain (32 elements) by ~6e-5 m with the
+pinned-free or mass-augmented bases, but by 2.7e-4..2.9e-4 m with ``clamped-free-static``
+(5..8 modes): the missing stiffening acts more on cantilever shapes.  The energy error of
+the trapezoidal rule falls like h^2 in every basis but is larger with clamped-free shapes,
+which couple the chain's highest frequencies (1.4e3 rad/s with 8 modes) to the frame
+rotations: drift 8.8e-7 (mass-augmented, 5 modes), 6.7e-6 (clamped-free-static, 5),
+4.8e-5 (clamped-free-static, 8).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+
+from sim import exudyn_run as run
+from sim.history import TimeHistory
+from sim.initial import default_amplitude, initial_state
+from sim.modes import FAMILIES, gauss_legendre, joint_shapes, link_modes, quadrature_points
+from truth.chain import Chain, Link
+
+#: Every basis the floating-frame model takes: the default, then the native model's families.
+BASES = ("clamped-free-static",) + FAMILIES
+DEFAULT_BASIS = "clamped-free-static"
+#: Default elastic shapes per link (first six chain frequencies within 3e-4 of the truth).
+DEFAULT_MODES = 8
+#: Families whose shapes turn at the joint (w'(0) != 0): their frames carry no fixed root
+#: tangent, so fitting an initial bend leaves a rigid rotation to the frame.
+_FRAME_TURNS = {"clamped-free-static": False, "clamped-free": False, "pinned-free": True,
+                "mass-augmented": True, "free-free": True}
+
+
+def parse_basis(basis, n: int) -> tuple[str, ...]:
+    """One family per link from ``"fam"``, ``"fam1,fam2,..."`` or a sequence."""
+    if isinstance(basis, str):
+        names = [b.strip() for b in basis.split(",")]
+    else:
+        names = [str(b) for b in basis]
+    if len(names) == 1:
+        names = names * n
+    if len(names) != n:
+        raise ValueError(f"basis: give one family or one per link ({n}), got {len(names)}")
+    for b in names:
+        if b not in BASES:
+            raise ValueError(f"basis must be one of {', '.join(BASES)}; got {b!r}")
+    return tuple(names)
+
+
+@dataclass(frozen=True)
+class LinkBasis:
+    """The shapes of one floating-frame link on its mesh nodes.
+
+    Attributes
+    ----------
+    family : str
+    x : ndarray (nn,)
+        Axial coordinates of the mesh nodes: 0 and L first, then the Gauss points.
+    mass : ndarray (nn,)
+        Nodal point masses (zero at the end nodes unless a tip mass sits at x = L).
+    shapes : ndarray (nn, N)
+        Transverse (body-y) displacement of each node in each shape, relative to the joint
+        (zero at x = 0).
+    stiffness : ndarray (N, N)
+        Reduced stiffness ``int EI psi_i'' psi_j'' dx``.
+    frame_turns : bool
+        Whether the family's shapes turn at the joint, so that the frame angle is not the
+        root tangent (pinned-free, mass-augmented, free-free).
+    """
+
+    family: str
+    x: np.ndarray
+    mass: np.ndarray
+    shapes: np.ndarray
+    stiffness: np.ndarray
+    frame_turns: bool
+
+    @property
+    def modes(self) -> int:
+        return self.shapes.shape[1]
+
+
+def link_basis(link: Link, family: str, modes: int, aug_mass: float = 0.0,
+               tip_mass: float = 0.0) -> LinkBasis:
+    """The mesh nodes, nodal masses, shapes and reduced stiffness of one link.
+
+    Parameters
+    ----------
+    link : Link
+    family : str
+        One of :data:`BASES`.
+    modes : int
+        Elastic shapes N >= 1 (for ``clamped-free-static``, N = 1 is the static mode alone).
+    aug_mass : float
+        Tip mass that defines the ``mass-augmented`` shapes (ignored by other families).
+    tip_mass : float
+        Physical point mass at x = L (the chain's tip mass, on the last link).
+
+    Notes
+    -----
+    The shapes are those of :func:`sim.modes.link_modes`, joint-relative
+    (:func:`sim.modes.joint_shapes`), on ``sim.modes.quadrature_points`` Gauss-Legendre
+    points: the point masses ``rho w_k`` then integrate every product of shapes, and of
+    shapes with 1 and x (the frame's rigid-body coupling), to round-off.  The static
+    tip-deflection mode is ``s(x) = x^2 (3 L - x) / (6 EI)``; the reduced stiffness is
+    ``sum_k w_k EI psi_i''(x_k) psi_j''(x_k)`` on the same points (exact: diag(omega^2) for
+    the eigenmodes, ``phi_i(L)`` and ``L^3 / (3 EI)`` for the static mode).
+    """
+    if family not in BASES:
+        raise ValueError(f"basis must be one of {', '.join(BASES)}; got {family!r}")
+    modes = run.check_positive_int("modes (per link)", modes)
+    L, EI = link.length, link.EI
+    static = family == "clamped-free-static"
+    n_eig = modes - 1 if static else modes
+    fam = "clamped-free" if static else family
+    lm = link_modes(fam, link, max(n_eig, 1), tip_mass=aug_mass if fam == "mass-augmented" else 0.0)
+    xg, wg = gauss_legendre(L, quadrature_points(float(lm.lam[-1])))
+    x = np.concatenate([[0.0, L], xg])
+    psi = joint_shapes(lm, x)[:, :n_eig]
+    psi2 = lm.eval(xg, 2)[:, :n_eig]
+    if static:
+        psi = np.column_stack([psi, x ** 2 * (3 * L - x) / (6 * EI)])
+        psi2 = np.column_stack([psi2, (L - xg) / EI])
+    K = psi2.T @ (wg[:, None] * EI * psi2)
+    mass = np.concatenate([[0.0, float(tip_mass)], link.rho * wg])
+    if static:
+        # Rayleigh-Ritz in the span: the same space, M-orthonormal and K-orthogonal shapes.
+        M = psi[2:].T @ (link.rho * wg[:, None] * psi[2:])
+        _, Q = scipy.linalg.eigh(K, M)
+        psi, K = psi @ Q, Q.T @ K @ Q
+    return LinkBasis(family=family, x=x, mass=mass, shapes=psi, stiffness=K,
+                     frame_turns=_FRAME_TURNS[family])
+
+
+@dataclass(frozen=True)
+class FfrfModel:
+    """A floating-frame model of a chain.
+
+    Parameters
+    ----------
+    chain : Chain
+    modes : int
+        Elastic shapes per link (>= 1).
+    basis : str or sequence of str
+        A family of :data:`BASES`, or one per link (``"fam1,fam2"``).
+    """
+
+    chain: Chain
+    modes: int = DEFAULT_MODES
+    basis: str = DEFAULT_BASIS
+
+    def __post_init__(self):
+        if not isinstance(self.chain, Chain):
+            raise ValueError(f"chain must be a truth.chain.Chain, got {type(self.chain).__name__}")
+        object.__setattr__(self, "modes", run.check_positive_int("modes (per link)", self.modes))
+        families = parse_basis(self.basis, self.chain.n)
+        object.__setattr__(self, "basis", ",".join(families) if len(set(families)) > 1 else families[0])
+
+    @property
+    def families(self) -> tuple[str, ...]:
+        return parse_basis(self.basis, self.chain.n)
+
+    def link_bases(self) -> list[LinkBasis]:
+        c = self.chain
+        return [link_basis(lk, fam, self.modes, aug_mass=c.outboard_mass(i),
+                           tip_mass=c.tip_mass if i == c.n - 1 else 0.0)
+                for i, (lk, fam) in enumerate(zip(c.links, self.families))]
+
+    def settings(self) -> dict:
+        return {"modes": self.modes, "basis": self.basis}
+
+
+@dataclass(frozen=True)
+class FfrfState:
+    """Frame poses and rates and modal coordinates of every link.
+
+    ``frames[i] = (x, y, angle)`` of frame i, ``frame_rates[i] = (vx, vy, omega)``,
+    ``modal[i]`` the (N,) modal coordinates (their rates are zero: no elastic velocity).
+    """
+
+    frames: tuple
+    frame_rates: tuple
+    modal: tuple
+    theta1: float = 0.0
+    rates: tuple = ()
+    amplitude: float = 0.0
+
+
+def _perp(v):
+    return np.array([-v[1], v[0]])
+
+
+def _rot(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s], [s, c]])
+
+
+def initial_coordinates(model: FfrfModel, bases=None, theta1: float = 0.0, rates=None,
+                        amplitude: float | None = None) -> FfrfState:
+    """Map :func:`sim.initial.initial_state` onto frames and modal coordinates.
+
+    Each link's bend ``w_i`` (read from the initial state in the link's own frame) is fitted
+    by mass-weighted least squares on the mesh nodes with the link's shapes, plus a rigid
+    rotation about the joint for the families whose shapes turn there (pinned-free,
+    mass-augmented, free-free); the frame takes that rotation, its origin is the joint.  Link i+1's joint is where the *fitted*
+    link i puts its tip, so the pins hold exactly at t = 0.  For the default basis the fit
+    is exact (its static mode is the initial shape), so the state is that of
+    :mod:`sim.initial` to round-off; other bases differ from it by their truncation
+    residual.  Velocities: each link rotates rigidly about its inboard joint at
+    Omega_i = theta_1' + ... + theta_i'; modal rates zero.
+    """
+    chain = model.chain
+    bases = model.link_bases() if bases is None else bases
+    if amplitude is None:
+        amplitude = default_amplitude(chain)
+    st = initial_state(chain, [b.x for b in bases], theta1=float(theta1), rates=rates,
+                       amplitude=amplitude)
+    joint = np.zeros(2)
+    v_joint = np.zeros(2)
+    frames, frame_rates, modal = [], [], []
+    for i, (lk, b) in enumerate(zip(chain.links, bases)):
+        a = st[i]["angle"]
+        Om = st[i]["omega"]
+        local = (st[i]["pos"] - st[i]["origin"]) @ _rot(a)  # rows: (x, w) in link frame
+        w = local[:, 1]
+        turn = b.frame_turns
+        A = np.hstack([b.shapes] + ([b.x[:, None]] if turn else []))
+        sw = np.sqrt(b.mass)
+        coef = np.linalg.lstsq(A * sw[:, None], w * sw, rcond=None)[0]
+        q = coef[:b.modes]
+        delta = coef[-1] if turn else 0.0
+        ang = a + delta
+        R = _rot(ang)
+        origin = joint  # every shape vanishes at x = 0
+        tip = origin + R @ np.array([lk.length, b.shapes[1] @ q])
+        frames.append((float(origin[0]), float(origin[1]), float(ang)))
+        frame_rates.append((float(v_joint[0]), float(v_joint[1]), float(Om)))
+        modal.append(q)
+        v_joint = v_joint + Om * _perp(tip - joint)
+        joint = tip
+    r_rates = tuple(np.zeros(chain.n) if rates is None else np.asarray(rates, float).ravel())
+    return FfrfState(tuple(frames), tuple(frame_rates), tuple(modal), float(theta1), r_rates,
+                     float(amplitude))
+
+
+def reference_state(model: FfrfModel, bases=None) -> FfrfState:
+    """The undeformed chain at rest, link 1 along x: the linearization point."""
+    return initial_coordinates(model, bases, theta1=0.0, rates=None, amplitude=0.0)
+
+
+def _add_link(mbs, ii, basis: LinkBasis, frame, frame_rate, q0):
+    """One ObjectFFRFreducedOrder from a LinkBasis, through FEMinterface."""
+    from exudyn.FEM import FEMinterface, ObjectFFRFreducedOrderInterface
+
+    nn = len(basis.x)
+    fem = FEMinterface()
+    fem.nodes = {"Position": np.column_stack([basis.x, np.zeros(nn), np.zeros(nn)])}
+    fem.massMatrix = scipy.sparse.csr_matrix(scipy.sparse.diags(np.repeat(basis.mass, 3)))
+    fem.stiffnessMatrix = scipy.sparse.csr_matrix((3 * nn, 3 * nn))
+    psi = np.zeros((3 * nn, basis.modes))
+    psi[1::3, :] = basis.shapes
+    fem.modeBasis = {"matrix": psi, "type": "NormalModes"}
+    cms = ObjectFFRFreducedOrderInterface(fem, rigidBodyNodeType="NodeType.RotationRxyz",
+                                          roundMassMatrix=0.0, roundStiffnessMatrix=0.0)
+    cms.stiffnessMatrixReduced = basis.stiffness
+    x, y, ang = frame
+    c, s = math.cos(ang), math.sin(ang)
+    out = cms.AddObjectFFRFreducedOrder(mbs, positionRef=[x, y, 0.0],
+                                        rotationMatrixRef=[[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+                                        initialVelocity=[frame_rate[0], frame_rate[1], 0.0],
+                                        initialAngularVelocity=[0.0, 0.0, frame_rate[2]])
+    if np.any(q0):
+        mbs.SetNodeParameter(out["nGenericODE2"], "initialCoordinates", list(map(float, q0)))
+    return out
+
+
+def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = False,
+          bases=None) -> run.ExudynSystem:
+    """A fresh, assembled Exudyn system of the floating-frame chain.
+
+    Parameters
+    ----------
+    model : FfrfModel
+    state : FfrfState, optional
+        Frames and modal coordinates; default the undeformed chain at rest.  The values go
+        into the node items, so re-assembling does not reset them.
+    sensors : bool
+        Add the sensors :func:`simulate` reads (tip position, frame and modal coordinates
+        and rates, kinetic and potential energy of every link).
+    bases : list of LinkBasis, optional
+        Precomputed ``model.link_bases()``.
+    """
+    exu, ii = run.import_exudyn()
+    t0 = time.perf_counter()
+    chain = model.chain
+    bases = model.link_bases() if bases is None else bases
+    state = reference_state(model, bases) if state is None else state
+    SC, mbs = run.new_system()
+    ground = mbs.AddObject(ii.ObjectGround())
+    gnode = mbs.AddNode(ii.NodePointGround())
+    m_ground_coord = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=0))
+    links = []
+    for i, b in enumerate(bases):
+        d = _add_link(mbs, ii, b, state.frames[i], state.frame_rates[i], state.modal[i])
+        for c in (2, 3, 4):  # z, rotation about x, rotation about y: out of plane
+            m = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=d["nRigidBody"], coordinate=c))
+            mbs.AddObject(ii.CoordinateConstraint(markerNumbers=[m_ground_coord, m]))
+        links.append(d)
+
+    def end_marker(i, node):
+        return mbs.AddMarker(ii.MarkerSuperElementPosition(bodyNumber=links[i]["oFFRFreducedOrder"],
+                                                           meshNodeNumbers=[node], weightingFactors=[1.0]))
+
+    def end_position(i, node):
+        x, y, ang = state.frames[i]
+        b = bases[i]
+        return np.array([x, y]) + _rot(ang) @ np.array([b.x[node], b.shapes[node] @ state.modal[i]])
+
+    def ground_pin(i, node):
+        p = end_position(i, node)
+        mg = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=ground, localPosition=[p[0], p[1], 0.0]))
+        return mbs.AddObject(ii.ObjectJointRevolute2D(markerNumbers=[mg, end_marker(i, node)]))
+
+    joints = []
+    if chain.inboard == "pinned":
+        joints.append(ground_pin(0, 0))
+    for i in range(chain.n - 1):
+        joints.append(mbs.AddObject(ii.ObjectJointRevolute2D(markerNumbers=[end_marker(i, 1),
+                                                                             end_marker(i + 1, 0)])))
+    if chain.outboard == "pinned":
+        joints.append(ground_pin(chain.n - 1, 1))
+
+    sens = {}
+    if sensors:
+        ovt = exu.OutputVariableType
+
+        def add(item):
+            return mbs.AddSensor(item)
+
+        sens["tip"] = add(ii.SensorSuperElement(bodyNumber=links[-1]["oFFRFreducedOrder"], meshNodeNumber=1,
+                                                outputVariableType=ovt.Position, storeInternal=True,
+                                                writeToFile=False))
+        for i, d in enumerate(links):
+            for tag, node, var in (("frame", d["nRigidBody"], ovt.CoordinatesTotal),
+                                   ("frame_t", d["nRigidBody"], ovt.Coordinates_t),
+                                   ("modal", d["nGenericODE2"], ovt.Coordinates),
+                                   ("modal_t", d["nGenericODE2"], ovt.Coordinates_t)):
+                sens[f"{tag}{i}"] = add(ii.SensorNode(nodeNumber=node, outputVariableType=var,
+                                                      storeInternal=True, writeToFile=False))
+            for tag, var in (("ke", ovt.KineticEnergy), ("pe", ovt.PotentialEnergy)):
+                sens[f"{tag}{i}"] = add(ii.SensorBody(bodyNumber=d["oFFRFreducedOrder"], outputVariableType=var,
+                                                      storeInternal=True, writeToFile=False))
+    mbs.Assemble()
+    layout = {"ground": ground, "links": links, "joints": joints, "sensors": sens,
+              "modes": [b.modes for b in bases]}
+    return run.ExudynSystem(SC=SC, mbs=mbs, model="ffrf", chain=chain, settings=model.settings(),
+                            # no stiff term acts on coordinates of size L (the reduced
+                            # stiffness multiplies modal coordinates ~ A): Exudyn's own
+                            # absolute tolerance, 1e-10, is above the round-off floor
+                            layout=layout, residual_scale=0.0,
+                            wall_build=time.perf_counter() - t0)
+
+
+def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSettings,
+            theta1: float) -> TimeHistory:
+    """Sensor records of a floating-frame run -> :class:`TimeHistory` (joint angles = frames)."""
+    chain = system.chain
+    n = chain.n
+    tags = ("frame", "frame_t", "modal", "modal_t", "ke", "pe")
+    names = ["tip"] + [f"{tag}{i}" for i in range(n) for tag in tags]
+    t, vals = run.sensor_series(record, names)
+    tip = vals[0][:, :2]
+    per = {(tag, i): vals[1 + i * len(tags) + k] for i in range(n) for k, tag in enumerate(tags)}
+    frames = [per[("frame", i)] for i in range(n)]
+    absolute = np.column_stack([f[:, 5] for f in frames])
+    joint = run.unwrap_relative(absolute, chain, theta1) if len(t) else absolute
+    q = np.hstack([np.column_stack([per[("frame", i)][:, [0, 1, 5]], per[("modal", i)]]) for i in range(n)])
+    qd = np.hstack([np.column_stack([per[("frame_t", i)][:, [0, 1, 5]], per[("modal_t", i)]])
+                    for i in range(n)])
+    ke = sum(per[("ke", i)][:, 0] for i in range(n))
+    pe = sum(per[("pe", i)][:, 0] for i in range(n))
+    signals = {"modal": np.hstack([per[("modal", i)] for i in range(n)]),
+               "kinetic_energy": ke, "potential_energy": pe}
+    return run.history(system, record, step, t=t, joint_angles=joint, tip=tip, energy=ke + pe,
+                       q=q, qd=qd, signals=signals, extra_settings={"angles": "frame"})
+
+
+def simulate(chain: Chain, *, modes: int = DEFAULT_MODES, basis: str = DEFAULT_BASIS,
+             rates=None, theta1: float = 0.0,
+             amplitude: float | None = None, duration: float, step: float, rho_inf: float = 1.0,
+             dt_out: float | None = None, linear_solver: str = "sparse") -> TimeHistory:
+    """Torque-free motion of the floating-frame chain from the shared initial state.
+
+    Parameters
+    ----------
+    chain : Chain
+    modes, basis
+        As :class:`FfrfModel`.
+    rates : array (n,), optional
+        Initial joint rates (rad/s); zero by default.
+    theta1 : float
+        Initial orientation of link 1 (rad).
+    amplitude : float, optional
+        Elastic perturbation A (m); default 1e-4 of the chain length.
+    duration, step : float
+        Simulated time and fixed step (s).
+    rho_inf : float
+        Generalized-alpha spectral radius in [0, 1].
+    dt_out : float, optional
+        Output interval (s), rounded to a whole number of steps; every step by default.
+    linear_solver : {"sparse", "dense"}
+
+    Returns
+    -------
+    TimeHistory
+        ``model="ffrf"``; ``q``/``qd`` hold per link (x, y, angle, modal coordinates) of
+        the frame; ``energy`` is Exudyn's kinetic plus potential energy of the bodies.
+    """
+    model = FfrfModel(chain, modes=modes, basis=basis)
+    step_settings = run.StepSettings.from_dt_out(duration=duration, step=step, rho_inf=rho_inf,
+                                                 dt_out=dt_out, linear_solver=linear_solver)
+    bases = model.link_bases()
+    state = initial_coordinates(model, bases, theta1=theta1, rates=rates, amplitude=amplitude)
+    run.check_tip_at_rest(chain, _tip_velocity(state, bases[-1]), state.rates)
+    return run.run_and_convert(build(model, state, sensors=True, bases=bases), step_settings,
+                               convert, state)
+
+
+def _tip_velocity(state: FfrfState, basis: LinkBasis) -> np.ndarray:
+    """Initial velocity of the outboard tip (mesh node 1 of the last link)."""
+    x, y, ang = state.frames[-1]
+    vx, vy, om = state.frame_rates[-1]
+    rel = _rot(ang) @ np.array([basis.x[1], basis.shapes[1] @ state.modal[-1]])
+    return np.array([vx, vy]) + om * _perp(rel)
