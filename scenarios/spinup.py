@@ -16,6 +16,12 @@ stiffness omega_j^2 - Omega^2 turns negative and the tip deflection grows like
 The tip deflection is the tip's transverse coordinate in the hub frame (rotating with
 theta(t), x along the clamped root): negative = lagging behind the rotation.
 
+Measured (2 cores): the stiffened assumed-modes beam peaks at -0.5759 m at 6.769 s (N = 4..8
+agree to 1e-5 m); the Exudyn ANCF cable (16 elements, h = 1e-3; 32 elements and h = 5e-4
+change it by 1e-6 m) at -0.5738 m at 6.762 s.  The 0.36 % gap falls like the square of the
+deflection (0.092 % at Ws = 3, 0.020 % at Ws = 1.5): it is the truncation of the
+second-order foreshortening, not of the discretisations.
+
 Run ``python -m scenarios.spinup [--out DIR]``: it simulates the assumed-modes model with and
 without stiffening (and the Exudyn ANCF reference when ``sim.exudyn_ancf`` is available),
 prints the peaks and writes ``spinup.csv`` and ``spinup.png``.
@@ -24,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import math
 import os
 import sys
@@ -62,24 +69,27 @@ def chain() -> Chain:
 
 def run_amm(stiffening: bool, *, modes: int = 5, duration: float = 20.0,
             integrator: str = "generalized-alpha", step: float | None = 1e-3,
-            dt_out: float = 1e-2, **kwargs):
+            dt_out: float = 1e-2, ws: float = WS, **kwargs):
     """The assumed-modes beam on the driven hub (clamped-free modes: the hub holds the root).
+
+    ``ws`` is the final spin rate (rad/s); the other keywords go to :func:`sim.amm.simulate`.
 
     Returns
     -------
     TimeHistory
         with ``signals["tip_deflection"]`` (m, hub frame, negative = lagging).
     """
-    hist = simulate(chain(), basis="clamped-free", modes=modes, prescribed=[hub_angle],
-                    stiffening=stiffening, amplitude=0.0, duration=duration,
-                    integrator=integrator, step=step, dt_out=dt_out, **kwargs)
-    hist.signals["tip_deflection"] = tip_deflection(hist.t, hist.tip)
+    hist = simulate(chain(), basis="clamped-free", modes=modes,
+                    prescribed=[functools.partial(hub_angle, ws=ws)], stiffening=stiffening,
+                    amplitude=0.0, duration=duration, integrator=integrator, step=step,
+                    dt_out=dt_out, **kwargs)
+    hist.signals["tip_deflection"] = tip_deflection(hist.t, hist.tip, ws)
     return hist
 
 
-def tip_deflection(t, tip) -> np.ndarray:
+def tip_deflection(t, tip, ws: float = WS) -> np.ndarray:
     """Transverse tip coordinate in the hub frame (m) from ground-frame tip positions."""
-    th = hub_angle(np.asarray(t))[0]
+    th = hub_angle(np.asarray(t), ws=ws)[0]
     tip = np.asarray(tip, dtype=float)
     return -np.sin(th) * tip[:, 0] + np.cos(th) * tip[:, 1]
 
@@ -107,9 +117,46 @@ def ancf_available() -> bool:
     return True
 
 
-def run_ancf(**kwargs):
-    """The Exudyn ANCF reference (needs :mod:`sim.exudyn_ancf`)."""
-    raise NotImplementedError("the ANCF spin-up reference is added once sim.exudyn_ancf lands")
+def run_ancf(*, elements: int = 16, duration: float = 20.0, step: float = 1e-3,
+             rho_inf: float = 0.99, dt_out: float = 1e-2, ws: float = WS):
+    """The Exudyn ANCF reference: the :mod:`sim.exudyn_ancf` cable with EA = 2.8e7 N, its
+    root node pinned (as the chain's ground pin) and its root slope driven to
+    ``(cos theta(t), sin theta(t))`` by two coordinate constraints.
+
+    ``rho_inf`` slightly below 1 damps the cable's unresolved axial and high bending modes,
+    which the driven root excites (NOTES: the reference needed 0.99).
+
+    Returns
+    -------
+    TimeHistory
+        ``model="ancf"`` with ``signals["tip_deflection"]``.
+    """
+    from sim import exudyn_ancf
+    from sim import exudyn_run as run
+
+    _, ii = run.import_exudyn()
+    model = exudyn_ancf.AncfModel(chain(), elements=elements,
+                                  ea_ratio=EA * LINK.length ** 2 / LINK.EI)
+    state = exudyn_ancf.reference_state(model)
+    system = exudyn_ancf.build(model, state, sensors=True)
+    mbs = system.mbs
+    ground = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround()),
+                                                   coordinate=0))
+    root = system.layout["nodes"][0][0]
+    # The constraints act on displacements from the reference slope (1, 0).
+    drives = ((2, lambda t: math.cos(hub_angle(t, ws=ws)[0]) - 1.0),
+              (3, lambda t: math.sin(hub_angle(t, ws=ws)[0])))
+    for coordinate, offset in drives:
+        m = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=root, coordinate=coordinate))
+        mbs.AddObject(ii.ObjectConnectorCoordinate(
+            markerNumbers=[ground, m],
+            offsetUserFunction=lambda mbs_, t, item, loff, f=offset: f(t)))
+    mbs.Assemble()
+    settings = run.StepSettings.from_dt_out(duration=duration, step=step, rho_inf=rho_inf,
+                                            dt_out=dt_out)
+    hist = run.run_and_convert(system, settings, exudyn_ancf.convert, state)
+    hist.signals["tip_deflection"] = tip_deflection(hist.t, hist.tip, ws)
+    return hist
 
 
 def write_csv(path, columns: dict) -> str:

@@ -323,3 +323,28 @@ def test_non_finite_torque_stops_the_run_and_keeps_the_history():
     assert not h.ok and "non-finite" in h.status
     assert 0.04 <= h.t[-1] < 0.05 and np.all(np.isfinite(h.q))
     assert h.energy.shape == h.t.shape and h.tip.shape == (h.t.size, 2)
+
+
+# -- against Exudyn ANCF ----------------------------------------------------------------------
+@pytest.mark.exudyn
+def test_coast_tip_trajectory_agrees_with_exudyn_ancf():
+    """The same coast in the ANCF chain (16 elements per link, h = 1e-3): the tip trajectories
+    agree within 1e-3 L (mass-augmented, 5 modes).  Without stiffening the gap (~4e-4 L) is
+    the missing geometric stiffening (link 1 is in tension); with it the gap falls below
+    2e-5 L and closes further as ANCF's step and the modes are refined."""
+    from sim import exudyn_ancf
+
+    ch = Chain.uniform(2, "pinned-free", theta=30 * DEG)
+    L = ch.links[0].length
+    ancf = exudyn_ancf.simulate(ch, elements=16, step=1e-3, dt_out=1e-2, **COAST)
+    assert ancf.ok
+    gaps = {}
+    for stiff in (False, True):
+        amm = simulate(ch, basis="mass-augmented", modes=5, stiffening=stiff, dt_out=1e-2, **COAST)
+        assert np.allclose(amm.t, ancf.t)
+        gaps[stiff] = np.max(np.linalg.norm(amm.tip - ancf.tip, axis=1)) / L
+    assert gaps[False] < 1e-3
+    assert gaps[True] < 2e-5 and gaps[True] < 0.1 * gaps[False]
+    fine = exudyn_ancf.simulate(ch, elements=16, step=2.5e-4, dt_out=1e-2, **COAST)
+    amm8 = simulate(ch, modes=8, stiffening=True, dt_out=1e-2, **COAST)
+    assert np.max(np.linalg.norm(amm8.tip - fine.tip, axis=1)) / L < 0.2 * gaps[True]

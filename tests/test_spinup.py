@@ -40,9 +40,10 @@ def test_without_stiffening_the_tip_diverges_at_the_linear_rate():
 
 
 def test_with_stiffening_the_tip_stays_bounded_and_peaks_as_ancf():
-    """Peak -0.5758 m at 6.77 s.  The tolerance: NOTES' Exudyn ANCF (32 elements) peaks at
-    0.574 m at 6.76 s and the stiffened assumed-modes model agrees with it within 0.1-0.4 %;
-    this model converges in the modes to 1e-5 m (N = 4..8); so |peak| in 0.574 (1 +- 0.5 %)."""
+    """Peak -0.5759 m at 6.77 s.  The tolerance: the Exudyn ANCF cable peaks at 0.5738 m at
+    6.762 s (converged to 1e-6 m in elements and step; NOTES: 0.574 m at 6.76 s); this model
+    converges in the modes to 1e-5 m (N = 4..8) and differs from ANCF by the 0.36 % truncation
+    of second-order foreshortening (next test); so |peak| in 0.574 (1 +- 0.5 %)."""
     h = spinup.run_amm(True, modes=4, duration=20.0, step=2e-3, dt_out=1e-2)
     assert h.ok
     w = h.signals["tip_deflection"]
@@ -55,3 +56,19 @@ def test_with_stiffening_the_tip_stays_bounded_and_peaks_as_ancf():
     # the drive does the work: energy balance
     balance = h.energy - h.energy[0] - h.signals["work_drive"]
     assert np.max(np.abs(balance)) < 1e-4 * np.max(h.energy)
+
+
+@pytest.mark.exudyn
+@pytest.mark.parametrize("ws,tol", [(6.0, 5e-3), (3.0, 1.5e-3)])
+def test_stiffened_spinup_agrees_with_exudyn_ancf(ws, tol):
+    """Against the driven ANCF cable (EA = 2.8e7 N, 16 elements): the peaks agree within
+    0.5 % at Ws = 6 and within 0.15 % at Ws = 3 -- the gap is the truncation of the
+    second-order foreshortening and falls like the square of the deflection."""
+    amm = spinup.run_amm(True, modes=4, duration=10.0, step=1e-3, ws=ws)
+    ancf = spinup.run_ancf(elements=16, duration=10.0, step=1e-3, ws=ws)
+    assert amm.ok and ancf.ok
+    (pa, ta), (pm, tm) = (spinup.peak(h.t, h.signals["tip_deflection"]) for h in (ancf, amm))
+    assert pm == pytest.approx(pa, rel=tol)
+    assert tm == pytest.approx(ta, abs=0.02)
+    gap = np.max(np.abs(amm.signals["tip_deflection"] - ancf.signals["tip_deflection"]))
+    assert gap < 2 * tol * abs(pa)
