@@ -175,10 +175,11 @@ def plot(path, curves: dict, title: str) -> str:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for name, (t, w) in curves.items():
-        ax[0].plot(t, w, label=name)
-        if "no stiffening" not in name:
-            ax[1].plot(t, w, label=name)
+    for k, (name, (t, w)) in enumerate(curves.items()):
+        style = {"color": f"C{k}", "label": name, "ls": "--" if name.startswith("ancf") else "-"}
+        ax[0].plot(t, w, **style)
+        if "no stiffening" not in name:  # the bounded curves on their own scale
+            ax[1].plot(t, w, **style)
     ax[0].set_ylim(-3, 3)
     ax[0].set_ylabel("tip deflection (m)")
     ax[0].legend(fontsize=8, loc="lower left")
