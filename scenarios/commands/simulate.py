@@ -1,8 +1,9 @@
 """``flexchain simulate``: a time-domain run of a chain model from the shared initial state.
 
 One subcommand for every time-domain model: ``--model`` picks an entry of :data:`MODELS`
-(``amm`` here, the native assumed-modes simulator; the Exudyn models add theirs), each a
-function ``(args, chain) -> TimeHistory``.  The initial state is
+(``amm``, the native assumed-modes simulator; ``ancf`` and ``ffrf`` from
+:data:`scenarios.exudyn_cli.SIMULATE_MODELS`), each a function ``(args, chain) -> TimeHistory``.
+Options marked "amm:" belong to the native model; ``--ea-ratio`` to ANCF.  The initial state is
 :func:`sim.initial.initial_state`'s: link 1 at ``--theta1-deg``, the chain's reference angles,
 a rigid coast at ``--rates`` and each link bent by ``--amplitude``.  ``--json`` prints
 :meth:`TimeHistory.summary` (``tip_final``, ``energy_drift``, ``steps``, ``wall_s``, ...);
@@ -15,6 +16,7 @@ import os
 
 import numpy as np
 
+from scenarios import exudyn_cli
 from scenarios.options import (add_chain_options, add_json_option, add_model_options,
                                chain_from_args)
 from sim import amm as _amm_model
@@ -49,7 +51,14 @@ def initial_options(args, chain: Chain) -> dict:
             "dt_out": _finite("--dt-out", args.dt_out, positive=True, allow_none=True)}
 
 
+#: amm-only options and their defaults: another model refuses them when changed.
+AMM_ONLY = {"integrator": "dop853", "rtol": 1e-10, "stiffening": False, "gravity": 0.0,
+            "joint_damping": 0.0, "modal_damping": 0.0}
+
+
 def _amm(args, chain: Chain) -> TimeHistory:
+    if getattr(args, "ea_ratio", None) is not None:
+        raise ValueError("--ea-ratio: the amm model is axially rigid; --ea-ratio is for ancf")
     if args.elements is not None:
         raise ValueError("--elements: the amm model has no elements; give --modes per link")
     if args.modes < 1:
@@ -75,7 +84,7 @@ def _amm(args, chain: Chain) -> TimeHistory:
 
 
 #: ``--model`` name -> ``(args, chain) -> TimeHistory``.
-MODELS = {"amm": _amm}
+MODELS = {"amm": _amm, **exudyn_cli.SIMULATE_MODELS}
 
 
 def register(subparsers) -> None:
@@ -90,7 +99,7 @@ def register(subparsers) -> None:
                    help="simulated time (s, default 4)")
     p.add_argument("--step", type=float, default=None, metavar="H",
                    help="fixed step (s) of generalized-alpha (amm default 0.25/omega_max of the "
-                        "modes); DOP853: its largest step")
+                        "modes, Exudyn 1e-3); amm DOP853: its largest step")
     p.add_argument("--rho-inf", type=float, default=1.0, metavar="R",
                    help="generalized-alpha spectral radius in [0, 1] (default 1: no numerical damping)")
     p.add_argument("--rtol", type=float, default=1e-10, metavar="R",
@@ -102,7 +111,7 @@ def register(subparsers) -> None:
     p.add_argument("--amplitude", type=float, default=None, metavar="A",
                    help="initial bending of every link (m, default 1e-4 of the chain length)")
     p.add_argument("--dt-out", type=float, default=None, metavar="S",
-                   help="output interval (s, default duration/1000)")
+                   help="output interval (s; amm default duration/1000, Exudyn every step)")
     p.add_argument("--stiffening", action="store_true",
                    help="amm: geometric stiffening (second-order foreshortening of each link)")
     p.add_argument("--gravity", type=float, default=0.0, metavar="G",
@@ -111,6 +120,7 @@ def register(subparsers) -> None:
                    help="amm: viscous damping of every joint (N m s/rad, default 0)")
     p.add_argument("--modal-damping", type=float, default=0.0, metavar="Z",
                    help="amm: damping ratio of every elastic mode (default 0)")
+    exudyn_cli.add_exudyn_options(p)
     p.add_argument("--out", default=None, metavar="DIR",
                    help="save the history (npz, csv, json) and a PNG there")
     add_json_option(p)
@@ -140,6 +150,11 @@ def _text(hist: TimeHistory, payload: dict) -> str:
 def run(args):
     """Build the chain, run ``args.model`` and summarise (and save) the history."""
     chain = chain_from_args(args)
+    if args.model != "amm":
+        for name, default in AMM_ONLY.items():
+            if getattr(args, name) != default:
+                flag = "--" + name.replace("_", "-")
+                raise ValueError(f"{flag}: an option of the amm model, not of {args.model}")
     hist = MODELS[args.model](args, chain)
     payload = hist.summary()
     if args.out:
