@@ -35,12 +35,11 @@ from __future__ import annotations
 import math
 import os
 
-import numpy as np
-
 from linearize.exudyn import linearize_ancf, linearize_ffrf
 from linearize.modal import ModalResult
 from scenarios.options import (add_chain_options, add_json_option, add_model_options,
-                               chain_from_args)
+                               chain_from_args, time_options)
+from scenarios.options import add_time_options as options_add_time_options
 from sim import exudyn_ancf, exudyn_ffrf
 from sim.history import TimeHistory
 from truth.chain import Chain
@@ -109,28 +108,10 @@ LINEARIZE_MODELS = {"ancf": ancf_modal, "ffrf": ffrf_modal}
 
 
 def _initial(args, chain: Chain) -> dict:
-    rates = None
-    if args.rates:
-        rates = np.asarray(args.rates, dtype=float)
-        if rates.shape != (chain.n,):
-            raise ValueError(f"--rates: give one joint rate per link ({chain.n}), got {rates.size}")
-        if not np.all(np.isfinite(rates)):
-            raise ValueError("--rates must be finite numbers (rad/s)")
-    if not math.isfinite(args.theta1_deg):
-        raise ValueError(f"--theta1-deg must be finite, got {args.theta1_deg!r}")
-    if args.amplitude is not None and not math.isfinite(args.amplitude):
-        raise ValueError(f"--amplitude must be finite, got {args.amplitude!r}")
-    step = DEFAULT_STEP if args.step is None else args.step
-    for flag, v in (("--duration", args.duration), ("--step", step)):
-        if not (math.isfinite(v) and v > 0):
-            raise ValueError(f"{flag} must be a finite number > 0 (s), got {v!r}")
-    if args.dt_out is not None and not (math.isfinite(args.dt_out) and args.dt_out > 0):
-        raise ValueError(f"--dt-out must be a finite number > 0 (s), got {args.dt_out!r}")
-    if not (0.0 <= args.rho_inf <= 1.0):
-        raise ValueError(f"--rho-inf must be in [0, 1], got {args.rho_inf!r}")
-    return {"rates": rates, "theta1": math.radians(args.theta1_deg), "amplitude": args.amplitude,
-            "duration": args.duration, "step": step, "rho_inf": args.rho_inf,
-            "dt_out": args.dt_out}
+    opts = time_options(args, chain)
+    if opts["step"] is None:
+        opts["step"] = DEFAULT_STEP
+    return opts
 
 
 def ancf_history(args, chain: Chain) -> TimeHistory:
@@ -157,20 +138,9 @@ def add_exudyn_options(p) -> None:
 
 
 def add_time_options(p) -> None:
-    """Initial state and fixed-step integration options of ``simulate``."""
-    p.add_argument("--duration", type=float, default=4.0, metavar="S", help="simulated time (s, default 4)")
-    p.add_argument("--step", type=float, default=None, metavar="H", help="fixed time step (s, default 1e-3)")
-    p.add_argument("--rho-inf", type=float, default=1.0, metavar="R",
-                   help="generalized-alpha spectral radius in [0, 1] (default 1: no numerical damping)")
-    p.add_argument("--rates", type=float, nargs="*", default=None, metavar="W",
-                   help="initial joint rates theta_1'..theta_n' (rad/s, default 0)")
-    p.add_argument("--theta1-deg", type=float, default=0.0, metavar="T",
-                   help="initial angle of link 1 from the x axis (deg, default 0)")
-    p.add_argument("--amplitude", type=float, default=None, metavar="A",
-                   help="initial elastic perturbation (m, default 1e-4 of the chain length)")
-    p.add_argument("--dt-out", type=float, default=None, metavar="S",
-                   help="output interval (s, default every step)")
-    p.add_argument("--out", default=None, metavar="DIR", help="save the history and a plot there")
+    """Initial state and fixed-step integration options of ``simulate`` (the shared ones)."""
+    options_add_time_options(p, step_help=f"fixed time step (s, default {DEFAULT_STEP:g})",
+                             dt_out_help="output interval (s, default every step)")
 
 
 def add_simulate_options(p) -> None:

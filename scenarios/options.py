@@ -9,6 +9,8 @@ from __future__ import annotations
 import argparse
 import math
 
+import numpy as np
+
 from truth.chain import ENDS, Chain, Link, parse_ends
 
 LINK_FIELDS = ("L", "rho", "EI")
@@ -139,3 +141,60 @@ def add_model_options(p: argparse.ArgumentParser, models, default: str) -> None:
     p.add_argument("--modes", type=int, default=5, metavar="N", help="modes per link (default 5)")
     p.add_argument("--elements", type=int, default=None, metavar="n",
                    help="finite elements per link (ANCF; default per model)")
+
+
+def add_time_options(p: argparse.ArgumentParser, *, step_help: str = "fixed time step (s)",
+                     dt_out_help: str = "output interval (s)") -> None:
+    """Initial state and run length of every time-domain model (``flexchain simulate``).
+
+    ``--duration``, ``--step``, ``--rho-inf``, ``--rates``, ``--theta1-deg``, ``--amplitude``,
+    ``--dt-out``, ``--out``; the initial state is :func:`sim.initial.initial_state`'s.  The
+    step and output-interval defaults are the models' own, hence their help text is the caller's.
+    """
+    p.add_argument("--duration", type=float, default=4.0, metavar="S",
+                   help="simulated time (s, default 4)")
+    p.add_argument("--step", type=float, default=None, metavar="H", help=step_help)
+    p.add_argument("--rho-inf", type=float, default=1.0, metavar="R",
+                   help="generalized-alpha spectral radius in [0, 1] (default 1: no numerical damping)")
+    p.add_argument("--rates", type=float, nargs="*", default=None, metavar="W",
+                   help="initial joint rates theta_1'..theta_n' of a rigid coast (rad/s, default 0)")
+    p.add_argument("--theta1-deg", type=float, default=0.0, metavar="T",
+                   help="initial angle of link 1 from the x axis (deg, default 0)")
+    p.add_argument("--amplitude", type=float, default=None, metavar="A",
+                   help="initial bending of every link (m, default 1e-4 of the chain length)")
+    p.add_argument("--dt-out", type=float, default=None, metavar="S", help=dt_out_help)
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="save the history (npz, csv, json) and a PNG there")
+
+
+def _finite_flag(flag: str, value, positive: bool = False):
+    if value is None:
+        return None
+    if not (math.isfinite(value) and (value > 0 or not positive)):
+        what = "a finite number > 0" if positive else "a finite number"
+        raise ValueError(f"{flag} must be {what}, got {value!r}")
+    return float(value)
+
+
+def time_options(args, chain: Chain) -> dict:
+    """The options of :func:`add_time_options`, checked, as keyword arguments of a model's
+    ``simulate``: ``rates`` (array or None), ``theta1`` (rad), ``amplitude``, ``duration``,
+    ``step`` (None when not given: the model's default), ``rho_inf``, ``dt_out``."""
+    rates = None
+    if args.rates:
+        rates = np.asarray(args.rates, dtype=float)
+        if rates.shape != (chain.n,):
+            raise ValueError(f"--rates: give one joint rate per link ({chain.n}), got {rates.size}")
+        if not np.all(np.isfinite(rates)):
+            raise ValueError(f"--rates must be finite numbers (rad/s), got {args.rates}")
+    if args.duration is None:
+        raise ValueError("--duration must be a finite number > 0, got None")
+    if not (0.0 <= args.rho_inf <= 1.0):
+        raise ValueError(f"--rho-inf must be in [0, 1], got {args.rho_inf!r}")
+    return {"rates": rates,
+            "theta1": math.radians(_finite_flag("--theta1-deg", args.theta1_deg)),
+            "amplitude": _finite_flag("--amplitude", args.amplitude),
+            "duration": _finite_flag("--duration", args.duration, positive=True),
+            "step": _finite_flag("--step", args.step, positive=True),
+            "rho_inf": float(args.rho_inf),
+            "dt_out": _finite_flag("--dt-out", args.dt_out, positive=True)}

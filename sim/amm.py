@@ -35,7 +35,7 @@ from sim.initial import default_amplitude, initial_state
 from sim.integrators import SecondOrderProblem, get_method
 from sim.modes import (LinkModes, coordinate_offsets, gauss_legendre, joint_shapes, link_bases,
                        modal_integrals, quadrature_points)
-from truth.chain import Chain
+from truth.chain import Chain, _positive
 
 BACKENDS = ("numba", "numpy")
 
@@ -578,12 +578,8 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
         ``status`` saying when and why.
     """
     wall0 = time.perf_counter()
-    try:
-        duration = float(duration)
-    except (TypeError, ValueError):
-        raise ValueError(f"duration must be a finite number > 0 (s), got {duration!r}") from None
-    if not math.isfinite(duration) or duration <= 0:
-        raise ValueError(f"duration must be a finite number > 0 (s), got {duration!r}")
+    duration = _positive("duration (s)", duration)
+    step = None if step is None else _positive("step (s)", step)
     method = get_method(integrator)
     model = AMMModel(chain, basis, modes, stiffening=stiffening, gravity=gravity,
                      joint_damping=joint_damping, modal_damping=modal_damping, backend=backend)
@@ -596,13 +592,6 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
         q0[problem.p_idx], qd0[problem.p_idx] = th, thd
     if dt_out is None:
         dt_out = duration / 1000.0
-    if step is not None:
-        try:
-            step = float(step)
-        except (TypeError, ValueError):
-            raise ValueError(f"step must be a finite number > 0 (s), got {step!r}") from None
-        if not math.isfinite(step) or step <= 0:
-            raise ValueError(f"step must be a finite number > 0 (s), got {step!r}")
     F = problem.f_idx
     if integrator == "generalized-alpha":
         h = _default_step(model, duration) if step is None else step

@@ -11,44 +11,15 @@ a rigid coast at ``--rates`` and each link bent by ``--amplitude``.  ``--json`` 
 """
 from __future__ import annotations
 
-import math
 import os
-
-import numpy as np
 
 from scenarios import exudyn_cli
 from scenarios.options import (add_chain_options, add_json_option, add_model_options,
-                               chain_from_args)
+                               add_time_options, chain_from_args, time_options)
 from sim import amm as _amm_model
 from sim.history import TimeHistory
 from sim.integrators import METHODS
 from truth.chain import Chain
-
-
-def _finite(flag, value, positive=False, allow_none=False):
-    if value is None and allow_none:
-        return None
-    ok = value is not None and math.isfinite(value) and (value > 0 or not positive)
-    if not ok:
-        what = "a finite number > 0" if positive else "a finite number"
-        raise ValueError(f"{flag} must be {what}, got {value!r}")
-    return float(value)
-
-
-def initial_options(args, chain: Chain) -> dict:
-    """The initial-state and run-length options every model reads, checked."""
-    rates = None
-    if args.rates:
-        rates = np.asarray(args.rates, dtype=float)
-        if rates.shape != (chain.n,):
-            raise ValueError(f"--rates: give one joint rate per link ({chain.n}), got {rates.size}")
-        if not np.all(np.isfinite(rates)):
-            raise ValueError(f"--rates must be finite numbers (rad/s), got {args.rates}")
-    return {"rates": rates,
-            "theta1": math.radians(_finite("--theta1-deg", args.theta1_deg)),
-            "amplitude": _finite("--amplitude", args.amplitude, allow_none=True),
-            "duration": _finite("--duration", args.duration, positive=True),
-            "dt_out": _finite("--dt-out", args.dt_out, positive=True, allow_none=True)}
 
 
 #: amm-only options and their defaults: another model refuses them when changed.
@@ -63,21 +34,16 @@ def _amm(args, chain: Chain) -> TimeHistory:
         raise ValueError("--elements: the amm model has no elements; give --modes per link")
     if args.modes < 1:
         raise ValueError(f"--modes must be an integer >= 1, got {args.modes}")
-    opts = initial_options(args, chain)
-    if not (0.0 <= args.rho_inf <= 1.0):
-        raise ValueError(f"--rho-inf must be in [0, 1], got {args.rho_inf!r}")
     try:
         return _amm_model.simulate(
             chain, basis=args.basis, modes=args.modes, integrator=args.integrator,
-            step=_finite("--step", args.step, positive=True, allow_none=True),
-            rtol=_finite("--rtol", args.rtol, positive=True), rho_inf=args.rho_inf,
-            stiffening=args.stiffening, gravity=_finite("--gravity", args.gravity),
-            joint_damping=_finite("--joint-damping", args.joint_damping),
-            modal_damping=_finite("--modal-damping", args.modal_damping), **opts)
+            rtol=args.rtol, stiffening=args.stiffening, gravity=args.gravity,
+            joint_damping=args.joint_damping, modal_damping=args.modal_damping,
+            **time_options(args, chain))
     except ValueError as exc:
         msg = str(exc)
         # name the flag where the model names its parameter
-        for name in ("ends", "basis", "joint_damping", "modal_damping", "rtol"):
+        for name in ("ends", "basis", "joint_damping", "modal_damping", "rtol", "gravity"):
             if msg.startswith(name):
                 raise ValueError(f"--{name.replace('_', '-')}{msg[len(name):]}") from None
         raise
@@ -95,23 +61,12 @@ def register(subparsers) -> None:
     add_model_options(p, models=tuple(MODELS), default="amm")
     p.add_argument("--integrator", default="dop853", choices=list(METHODS),
                    help="amm: adaptive explicit DOP853 (default) or fixed-step generalized-alpha")
-    p.add_argument("--duration", type=float, default=4.0, metavar="S",
-                   help="simulated time (s, default 4)")
-    p.add_argument("--step", type=float, default=None, metavar="H",
-                   help="fixed step (s) of generalized-alpha (amm default 0.25/omega_max of the "
-                        "modes, Exudyn 1e-3); amm DOP853: its largest step")
-    p.add_argument("--rho-inf", type=float, default=1.0, metavar="R",
-                   help="generalized-alpha spectral radius in [0, 1] (default 1: no numerical damping)")
+    add_time_options(p, step_help="fixed step (s) of generalized-alpha (amm default "
+                                   "0.25/omega_max of the modes, Exudyn 1e-3); amm DOP853: its "
+                                   "largest step",
+                     dt_out_help="output interval (s; amm default duration/1000, Exudyn every step)")
     p.add_argument("--rtol", type=float, default=1e-10, metavar="R",
-                   help="DOP853 relative tolerance (default 1e-10)")
-    p.add_argument("--rates", type=float, nargs="*", default=None, metavar="W",
-                   help="initial joint rates theta_1'..theta_n' of a rigid coast (rad/s, default 0)")
-    p.add_argument("--theta1-deg", type=float, default=0.0, metavar="T",
-                   help="initial angle of link 1 from the x axis (deg, default 0)")
-    p.add_argument("--amplitude", type=float, default=None, metavar="A",
-                   help="initial bending of every link (m, default 1e-4 of the chain length)")
-    p.add_argument("--dt-out", type=float, default=None, metavar="S",
-                   help="output interval (s; amm default duration/1000, Exudyn every step)")
+                   help="amm: DOP853 relative tolerance (default 1e-10)")
     p.add_argument("--stiffening", action="store_true",
                    help="amm: geometric stiffening (second-order foreshortening of each link)")
     p.add_argument("--gravity", type=float, default=0.0, metavar="G",
@@ -121,8 +76,6 @@ def register(subparsers) -> None:
     p.add_argument("--modal-damping", type=float, default=0.0, metavar="Z",
                    help="amm: damping ratio of every elastic mode (default 0)")
     exudyn_cli.add_exudyn_options(p)
-    p.add_argument("--out", default=None, metavar="DIR",
-                   help="save the history (npz, csv, json) and a PNG there")
     add_json_option(p)
     p.set_defaults(func=run)
 

@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from truth.chain import _positive  # the one finite-and-positive check (the methods use it too)
+
 
 class NonFiniteError(ArithmeticError):
     """A problem function returned a non-finite value (raised inside an integrator)."""
@@ -116,16 +118,6 @@ class IntegrationResult:
     @property
     def ok(self) -> bool:
         return self.status == "ok"
-
-
-def _positive(name, value):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}") from None
-    if not math.isfinite(v) or v <= 0.0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return v
 
 
 class Integrator:
