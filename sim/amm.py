@@ -5,21 +5,25 @@ Model data and pure functions of the state; the time integrators live in
 :class:`~sim.history.TimeHistory`.
 
 Kinematics: link i's frame sits at its inboard joint along its undeformed axis, at the
-absolute angle theta_1 + ... + theta_i; the link bends by ``w_i(x, t) = sum_j phi_ij(x)
-eta_ij(t)`` (the elastic modes of a family of :mod:`sim.modes`) and is axially rigid; link
-i+1's frame sits at the deformed tip of link i, rotated by theta_{i+1} from link i's frame.
-With ``stiffening=True`` each link also shortens by the second-order foreshortening
-``u_i(x) = -1/2 int_0^x w_i'^2`` -- the geometric (centrifugal) stiffening that fast
-articulation needs.  The kinetic energy of these kinematics is exact (no small-angle or
-small-rate approximation); the elastic energy is ``1/2 eta^T K eta`` with
-``K = int EI phi'' phi''``.  Lagrange's equations ``M(q) q'' + c(q, q') + K q = Q`` are
-assembled by :mod:`sim.amm_kernel` from modal integrals precomputed here by Gauss-Legendre
-quadrature, with ``q = [theta_1, eta_1 (N), theta_2, eta_2 (N), ...]``.
+absolute angle theta_1 + ... + theta_i; the link bends by ``w_i(x, t) = sum_j psi_ij(x)
+eta_ij(t)`` (the joint-relative elastic shapes of a family of :mod:`sim.modes`, which vanish
+at the joint) and is axially rigid; link i+1's frame sits at the deformed tip of link i,
+rotated by theta_{i+1} from link i's frame.  With ``stiffening=True`` each link also
+shortens by the second-order foreshortening ``u_i(x) = -1/2 int_0^x w_i'^2`` -- the
+geometric (centrifugal) stiffening that fast articulation needs.  The kinetic energy of
+these kinematics is exact (no small-angle or small-rate approximation, the foreshortening
+kept to all orders it brings into T); the elastic energy is ``1/2 eta^T K eta`` with
+``K = int EI psi'' psi''``.  Lagrange's equations ``M(q) q'' + c(q, q') + K q = Q`` are
+assembled by :mod:`sim.amm_kernel` from the modal integrals of :func:`sim.modes.modal_integrals`
+and the higher foreshortening integrals of :func:`foreshortening`, with
+``q = [theta_1, eta_1 (N_1), theta_2, eta_2 (N_2), ...]`` as in :mod:`linearize.amm`; at rest
+the equations reduce to that linearized model (``M(theta)``, ``K``; tested to 1e-8).
 
 Joint torques act on the cross-sections either side of a joint: their generalized force is
 ``tau_i b_i`` with ``b_i . q' = theta_i' + w_i'(0)' - w_{i-1}'(L)'``, the material relative
 rotation rate at joint i (to first order in the slopes).  Joint viscous damping is a torque
 ``-c_i b_i . q'``; modal damping ``-2 zeta omega_j eta_j'`` in the family's own normalisation.
+Gravity enters as an acceleration ``-g`` of the ground pin, and its potential in the energy.
 """
 from __future__ import annotations
 
