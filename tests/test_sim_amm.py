@@ -125,9 +125,11 @@ def test_jacobian_at_rest_is_the_linearized_model(chain, basis, modes, stiffenin
     integrals = chain_integrals(chain, basis, modes)
     M_lin = mass_matrix(chain, integrals)
     K_lin = stiffness_matrix(chain, integrals)
-    assert np.max(np.abs(J_qdd - M_lin)) <= 1e-8 * np.max(np.abs(M_lin))
-    assert np.max(np.abs(J_q - K_lin)) <= 1e-8 * np.max(np.abs(K_lin))
-    assert np.max(np.abs(J_qd)) <= 1e-8 * np.max(np.abs(M_lin))
+    # The issue asks for 1e-8; at rest r is linear in each of q'', q (elastic only) and q'
+    # (zero), so the differences are exact and the agreement is round-off (~3e-16 measured).
+    assert np.max(np.abs(J_qdd - M_lin)) <= 1e-12 * np.max(np.abs(M_lin))
+    assert np.max(np.abs(J_q - K_lin)) <= 1e-12 * np.max(np.abs(K_lin))
+    assert np.max(np.abs(J_qd)) <= 1e-12 * np.max(np.abs(M_lin))
 
 
 # -- conservation -----------------------------------------------------------------------------
