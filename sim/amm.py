@@ -540,7 +540,7 @@ def _default_step(model: AMMModel, duration: float) -> float:
 
 def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: float = 4.0,
              integrator: str = "dop853", step: float | None = None, rtol: float = 1e-10,
-             atol: float = 1e-12, rho_inf: float = 0.9, theta1: float = 0.0, rates=None,
+             atol: float = 1e-12, rho_inf: float = 1.0, theta1: float = 0.0, rates=None,
              amplitude: float | None = None, stiffening: bool = False, gravity=0.0,
              joint_damping=0.0, modal_damping: float = 0.0, torque=None, prescribed=None,
              dt_out: float | None = None, backend: str = "numba",
@@ -561,7 +561,7 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
     rtol, atol : float
         DOP853 tolerances.
     rho_inf : float
-        Generalized-alpha spectral radius (1: no numerical damping).
+        Generalized-alpha spectral radius in [0, 1] (default 1: no numerical damping).
     theta1, rates, amplitude
         Initial state (:func:`sim.initial.initial_state`): link 1's angle (rad), the joint
         rates of the rigid coast (rad/s) and the bending amplitude (m).

@@ -136,7 +136,8 @@ def test_jacobian_at_rest_is_the_linearized_model(chain, basis, modes, stiffenin
 def test_coast_conserves_energy_and_angular_momentum_with_default_settings(coast):
     assert coast.ok
     assert coast.settings["integrator"] == "dop853"
-    assert coast.energy_drift() < 1e-6
+    # the issue asks for 1e-6; DOP853's stability-limited steps give ~3e-13
+    assert coast.energy_drift() < 1e-9
     H = coast.signals["angular_momentum"]
     assert np.max(np.abs(H - H[0])) < 1e-8 * abs(H[0])
     # it is a large articulation: theta_2 swings through more than 2 rad
