@@ -3,7 +3,9 @@
 Each subcommand lives in :mod:`scenarios.commands` as a module with ``register(subparsers)``
 that adds its parser and sets ``func(args) -> (payload: dict, text: str)``.  With ``--json``
 the payload is printed as one JSON object on stdout; otherwise the text.  A user mistake
-(``ValueError``) prints one line naming the parameter and exits with code 2.
+(``ValueError``) prints one line naming the parameter and exits with code 2; a run that
+stopped early (a payload whose ``status`` is not ``"ok"``) prints what it computed, says why
+on stderr and exits with code 1.
 """
 from __future__ import annotations
 
@@ -70,6 +72,11 @@ def main(argv=None) -> int:
         sys.stdout.write(json.dumps(_jsonable(payload)) + "\n")
     else:
         sys.stdout.write(text.rstrip("\n") + "\n")
+    status = payload.get("status") if isinstance(payload, dict) else None
+    if status not in (None, "ok"):
+        # A run that stopped early has printed (and saved) what it computed; say why, exit 1.
+        sys.stderr.write(f"flexchain {args.command}: run stopped early: {status}\n")
+        return 1
     return 0
 
 

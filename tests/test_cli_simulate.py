@@ -69,3 +69,14 @@ def test_simulate_bad_input_is_one_line_naming_the_flag(capsys, argv, flag):
     code, out, err = run_cli(capsys, "simulate", "--theta-deg", "30", "--duration", "0.01", *argv)
     assert code == 2 and out == ""
     assert err.count("\n") == 1 and flag in err
+
+
+def test_run_that_stops_early_prints_what_it_computed_and_exits_1(capsys, tmp_path):
+    code = main(["simulate", "--model", "amm", "--theta-deg", "30", "--integrator",
+                     "generalized-alpha", "--step", "0.5", "--rates", "50", "-50", "--stiffening",
+                     "--duration", "2", "--out", str(tmp_path), "--json"])
+    out, err = capsys.readouterr()
+    d = json.loads(out)
+    assert code == 1 and d["status"].startswith("stopped at t = ")
+    assert "Newton" in err and len(err.strip().splitlines()) == 1
+    assert (tmp_path / "amm.npz").exists()  # what was computed is kept
