@@ -4,11 +4,9 @@
 
 * :data:`LINEARIZE_MODELS`: ``name -> (args, chain) -> ModalResult``, merged into the
   ``MODELS`` table of :mod:`scenarios.commands.linearize`;
-* :data:`SIMULATE_MODELS`: ``name -> (args, chain) -> TimeHistory``, for the ``simulate``
-  subcommand's table; until that subcommand exists, :func:`simulate_command`
-  ``(args) -> (payload, text)`` with the parser of :func:`add_simulate_options` runs them
-  standalone.  Its JSON keys are the native model's: ``tip_final``, ``energy_drift``,
-  ``steps``, ``wall_s`` (:meth:`TimeHistory.summary`).
+* :data:`SIMULATE_MODELS`: ``name -> (args, chain) -> TimeHistory``, merged into the
+  ``MODELS`` table of :mod:`scenarios.commands.simulate` (the same JSON keys as the native
+  model: ``tip_final``, ``energy_drift``, ``steps``, ``wall_s``).
 
 Options beyond the shared ones (:mod:`scenarios.options`):
 
@@ -33,18 +31,14 @@ is None the API defaults apply.
 from __future__ import annotations
 
 import math
-import os
 
 from linearize.exudyn import linearize_ancf, linearize_ffrf
 from linearize.modal import ModalResult
-from scenarios.options import (add_chain_options, add_json_option, add_model_options,
-                               chain_from_args, time_options)
-from scenarios.options import add_time_options as options_add_time_options
+from scenarios.options import time_options
 from sim import exudyn_ancf, exudyn_ffrf
 from sim.history import TimeHistory
 from truth.chain import Chain
 
-MODEL_NAMES = ("ancf", "ffrf")
 #: Frequencies compared by ``linearize`` unless ``--count`` says otherwise.
 DEFAULT_COUNT = 10
 #: Fixed step (s) of the Exudyn runs when ``--step`` is not given.
@@ -135,42 +129,3 @@ def add_exudyn_options(p) -> None:
     """``--ea-ratio``: the one option only the Exudyn models take."""
     p.add_argument("--ea-ratio", type=float, default=None, metavar="R",
                    help="ANCF axial stiffness EA = R EI/L^2 (default 1e9 linearize, 1e7 simulate)")
-
-
-def add_time_options(p) -> None:
-    """Initial state and fixed-step integration options of ``simulate`` (the shared ones)."""
-    options_add_time_options(p, step_help=f"fixed time step (s, default {DEFAULT_STEP:g})",
-                             dt_out_help="output interval (s, default every step)")
-
-
-def add_simulate_options(p) -> None:
-    """The options :func:`simulate_command` reads."""
-    add_chain_options(p)
-    add_model_options(p, models=MODEL_NAMES, default="ancf")
-    add_exudyn_options(p)
-    add_time_options(p)
-    add_json_option(p)
-
-
-def simulate_command(args):
-    """``flexchain simulate --model {ancf,ffrf}``: a torque-free run from the shared initial state."""
-    if args.model not in SIMULATE_MODELS:
-        raise ValueError(f"--model must be one of {', '.join(SIMULATE_MODELS)}, got {args.model!r}")
-    chain = chain_from_args(args)
-    hist = SIMULATE_MODELS[args.model](args, chain)
-    payload = hist.summary()
-    if args.out:
-        payload["files"] = hist.save(args.out)
-        payload["files"]["png"] = hist.plot(os.path.join(args.out, f"{hist.model}.png"))
-    tip = payload["tip_final"]
-    drift = payload["energy_drift"]
-    lines = [f"# {hist.model} simulation of a {chain.n}-link {chain.ends} chain: {hist.status}",
-             "# settings: " + "; ".join(f"{k} = {v}" for k, v in hist.settings.items()),
-             f"steps          {payload['steps']}",
-             f"t_final (s)    {payload['t_final']}",
-             f"tip_final (m)  {tip}",
-             f"energy_drift   {drift if drift is None else f'{drift:.3e}'}",
-             f"wall_s         {payload['wall_s']:.3f}"]
-    if args.out:
-        lines.append(f"saved          {', '.join(payload['files'].values())}")
-    return payload, "\n".join(lines)

@@ -107,16 +107,6 @@ def peak(t, w) -> tuple[float, float]:
     return float(y1 - 0.25 * (y0 - y2) * s), float(t[k] + s * (t[k + 1] - t[k]))
 
 
-def ancf_available() -> bool:
-    try:
-        import sim.exudyn_ancf  # noqa: F401
-    except ModuleNotFoundError as exc:
-        if exc.name == "sim.exudyn_ancf":
-            return False
-        raise
-    return True
-
-
 def run_ancf(*, elements: int = 16, duration: float = 20.0, step: float = 1e-3,
              rho_inf: float = 0.99, dt_out: float = 1e-2, ws: float = WS):
     """The Exudyn ANCF reference: the :mod:`sim.exudyn_ancf` cable with EA = 2.8e7 N, its
@@ -210,7 +200,7 @@ def main(argv=None) -> int:
         w, tw = peak(h.t, h.signals["tip_deflection"])
         rows.append((name, w, tw, float(np.max(np.abs(h.signals["tip_deflection"]))),
                      h.stats["wall_s"], h.status))
-    if not args.no_ancf and ancf_available():
+    if not args.no_ancf:
         a = run_ancf(elements=args.elements, duration=args.duration, step=args.step)
         name = f"ancf {args.elements} el."
         curves[name] = (a.t, a.signals["tip_deflection"])

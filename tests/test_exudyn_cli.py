@@ -1,5 +1,4 @@
 """CLI of the Exudyn models: ``flexchain linearize --model ancf|ffrf`` and the simulate glue."""
-import argparse
 import json
 import os
 
@@ -7,26 +6,14 @@ import numpy as np
 import pytest
 
 from scenarios import exudyn_cli
-from scenarios.cli import _jsonable, main
+from scenarios.cli import _jsonable, build_parser, main
 
 pytestmark = pytest.mark.exudyn
 
 
-def _parse(kind, argv):
-    if kind == "linearize":
-        from scenarios.cli import build_parser
-        return build_parser().parse_args(["linearize", *argv])
-    p = argparse.ArgumentParser()
-    exudyn_cli.add_simulate_options(p)
-    return p.parse_args(argv)
-
-
-def _command(kind, args):
-    return args.func(args) if kind == "linearize" else exudyn_cli.simulate_command(args)
-
-
 def _run(kind, argv):
-    payload, text = _command(kind, _parse(kind, argv))
+    args = build_parser().parse_args([kind, *argv])
+    payload, text = args.func(args)
     json.dumps(_jsonable(payload))  # strict JSON after the CLI's cleaning
     return payload, text
 
@@ -112,15 +99,15 @@ def test_simulate_ffrf():
     ("simulate", ["--model", "ancf", "--duration", "0"], "--duration"),
 ])
 def test_errors_name_the_option(kind, argv, word):
-    args = _parse(kind, argv)
+    args = build_parser().parse_args([kind, *argv])
     with pytest.raises(ValueError, match=word):
-        _command(kind, args)
+        args.func(args)
 
 
 def test_model_tables_plug_into_a_models_dict():
     """The subcommands' MODELS tables take (args, chain) -> result; ours have that shape."""
     from truth.chain import Chain
-    args = _parse("simulate", ["--model", "ancf", "--elements", "4"])
+    args = build_parser().parse_args(["simulate", "--model", "ancf", "--elements", "4"])
     args.count = 3
     chain = Chain.uniform(2, "pinned-free", theta=0.5)
     for name, fn in exudyn_cli.LINEARIZE_MODELS.items():

@@ -71,7 +71,6 @@ def test_ratio_forms_vanish_at_the_roots_and_agree(deg):
     chain = uniform(2, "pinned-free", deg)
     w = natural_frequencies(chain, 8).frequencies
     Q, mw2, PP, PF, FF = paper._terms(chain, w, False)
-    t2 = chain.theta[0]
     # size of the terms that cancel at a root, to scale the residuals
     scale = np.abs(Q[:, 0] * PF[:, 0] / PP[:, 0]) + np.abs(2 * mw2[:, 1]) + np.abs(2 * Q[:, 1] * FF[:, 1] / PF[:, 1])
     for f in (paper.eq15, paper.eq19, paper.eq21, paper.eq23):
