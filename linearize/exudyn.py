@@ -28,7 +28,7 @@ import numpy as np
 from linearize.modal import ModalResult, split_rigid
 from sim import exudyn_ancf, exudyn_ffrf
 from truth.chain import Chain
-from truth.solve import natural_frequencies
+from truth.stiffness import null_space_size
 
 #: Relative rigid-mode threshold (of the largest |omega^2|); see the module docstring.
 RIGID_RTOL = 100 * np.finfo(float).eps
@@ -45,7 +45,7 @@ def omega_squared(system) -> np.ndarray:
 
 def expected_zero_modes(chain: Chain) -> int:
     """The truth's count of zero-frequency modes (n pinned-free, n + 2 free-free...)."""
-    return natural_frequencies(chain, count=1).zero_modes
+    return null_space_size(chain)
 
 
 def _result(system, chain, model, settings, t_solve, count):
