@@ -353,3 +353,37 @@ def test_commensurate_links_pole_landings():
     assert abs(res.frequencies[1, 1] - 21.495) < 1e-3
     c = counts_at(uniform(2, "pinned-pinned", 30.0), [np.pi ** 2, np.nextafter(np.pi, 4) ** 2])
     assert c.tolist() == [0, 2]  # the double root pi^2 lies exactly at the poles
+
+
+def test_expressions_accurate_at_small_and_large_x():
+    """PF and FF cancel at small beta L (a short or stiff link); the series keep full precision."""
+    import mpmath as mp
+    mp.mp.dps = 40
+    for x in (1e-4, 1e-2, 0.3, 0.999, 1.001, 5.0, 40.0):
+        pf = mp.sin(x) * mp.cosh(x) - mp.cos(x) * mp.sinh(x)
+        ff = 1 - mp.cos(x) * mp.cosh(x)
+        pp = mp.sin(x) * mp.sinh(x)
+        for got, ref in ((ex.PF(x), pf), (ex.FF(x), ff), (ex.PP(x), pp),
+                         (ex.PF(x, True), pf / mp.cosh(x)), (ex.FF(x, True), ff / mp.cosh(x))):
+            assert abs(float(got / ref) - 1) < 1e-14
+
+
+def test_printed_form_exact_for_a_millimetre_link():
+    """Link lengths 1 m and 1 mm: beta L of the short link ~ 1e-2; 50-digit check of eq 30."""
+    import mpmath as mp
+    mp.mp.dps = 50
+    chain = Chain((Link(1.0, 1.0, 1.0), Link(1e-3, 1.0, 1.0)), "pinned", "free", (0.5,))
+    w = natural_frequencies(chain, 6).frequencies
+    p = natural_frequencies(chain, 6, form="paper").frequencies
+
+    def eq30(om):
+        b = mp.sqrt(om)
+        x1, x2 = b, b * mp.mpf("1e-3")
+        PP1, PF1 = mp.sin(x1) * mp.sinh(x1), mp.sin(x1) * mp.cosh(x1) - mp.cos(x1) * mp.sinh(x1)
+        PF2, FF2 = mp.sin(x2) * mp.cosh(x2) - mp.cos(x2) * mp.sinh(x2), 1 - mp.cos(x2) * mp.cosh(x2)
+        s2, c2 = mp.sin(mp.mpf(0.5)) ** 2, mp.cos(mp.mpf(0.5)) ** 2
+        return (b ** 3 * PF1 + 2 * mp.mpf("1e-3") * om ** 2 * PP1 * s2) * PF2 + 2 * b ** 3 * PP1 * FF2 * c2
+
+    for k in range(6):
+        r = mp.findroot(eq30, w[k])
+        assert abs(float((w[k] - r) / r)) < 1e-14 and abs(float((p[k] - r) / r)) < 1e-13

@@ -11,7 +11,8 @@ With ``x = beta_i L_i``, ``c = cos x``, ``s = sin x``, ``ch = cosh x``, ``sh = s
 
 where ``Q_i = EI_i beta_i^3`` and ``m_i = rho_i L_i``.
 
-PP, PF and FF grow like cosh x.  The ``scaled`` variants return them divided by cosh x,
+PF and FF cancel at small x (to ~eps/x^2 and ~eps/x^4 relative): below x = 1 they are
+evaluated from their Taylor series.  PP, PF and FF grow like cosh x.  The ``scaled`` variants return them divided by cosh x,
 computed without overflow or cancellation for any x >= 0; every product form of the
 paper is linear in each link's three expressions, so dividing all of a link's
 expressions by its cosh leaves the roots unchanged.
@@ -28,6 +29,23 @@ def sech(x):
     return 2.0 * e / (1.0 + e * e)
 
 
+# Taylor coefficients (in x^4) of PF / x^3 and FF / x^4: both direct forms cancel to
+# ~eps/x^2 and ~eps/x^4 relative at small x; below x = 1 the series are exact to round-off.
+_PF_SERIES = (2.0 / 3.0, -1.0 / 315.0, 1.6033349366682700016e-6, -1.9576739153458730178e-10,
+              8.4179304925433136e-15, -1.5844025018903282e-19, 1.5046557472842623e-24)
+_FF_SERIES = (1.0 / 6.0, -1.0 / 2520.0, 1.3361124472235583347e-7, -1.2235461970911706361e-11,
+              4.2089652462716568e-16, -6.6016770912097008e-21, 5.3737705260152224e-26)
+_SERIES_MAX = 1.0
+
+
+def _series(x, coefs, power):
+    x4 = x ** 4
+    acc = np.zeros_like(x)
+    for c in reversed(coefs):
+        acc = acc * x4 + c
+    return acc * x ** power
+
+
 def PP(x, scaled: bool = False):
     """sin x sinh x (eq 16); divided by cosh x if ``scaled``."""
     x = np.asarray(x, dtype=float)
@@ -39,17 +57,23 @@ def PP(x, scaled: bool = False):
 def PF(x, scaled: bool = False):
     """sin x cosh x - cos x sinh x (eq 17); divided by cosh x if ``scaled``."""
     x = np.asarray(x, dtype=float)
+    small = np.abs(x) < _SERIES_MAX
+    xs = np.where(small, x, 0.0)
+    ser = _series(xs, _PF_SERIES, 3)
     if scaled:
-        return np.sin(x) - np.cos(x) * np.tanh(x)
-    return np.sin(x) * np.cosh(x) - np.cos(x) * np.sinh(x)
+        return np.where(small, ser / np.cosh(xs), np.sin(x) - np.cos(x) * np.tanh(x))
+    return np.where(small, ser, np.sin(x) * np.cosh(x) - np.cos(x) * np.sinh(x))
 
 
 def FF(x, scaled: bool = False):
     """1 - cos x cosh x (eq 18); divided by cosh x if ``scaled``."""
     x = np.asarray(x, dtype=float)
+    small = np.abs(x) < _SERIES_MAX
+    xs = np.where(small, x, 0.0)
+    ser = _series(xs, _FF_SERIES, 4)
     if scaled:
-        return sech(x) - np.cos(x)
-    return 1.0 - np.cos(x) * np.cosh(x)
+        return np.where(small, ser / np.cosh(xs), sech(x) - np.cos(x))
+    return np.where(small, ser, 1.0 - np.cos(x) * np.cosh(x))
 
 
 def PSM(Q, PF_i, PP_i, m_next_w2, theta_next):
