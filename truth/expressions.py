@@ -38,12 +38,19 @@ _FF_SERIES = (1.0 / 6.0, -1.0 / 2520.0, 1.3361124472235583347e-7, -1.22354619709
 _SERIES_MAX = 1.0
 
 
-def _series(x, coefs, power):
-    x4 = x ** 4
-    acc = np.zeros_like(x)
+def _cancelling(x, coefs, power, direct, scaled):
+    """Taylor series (``coefs`` in x^4, times x^power) below x = 1, ``direct(x, scaled)`` above;
+    divided by cosh x if ``scaled``."""
+    x = np.asarray(x, dtype=float)
+    small = np.abs(x) < _SERIES_MAX
+    xs = np.where(small, x, 0.0)
+    x4, acc = xs ** 4, np.zeros_like(xs)
     for c in reversed(coefs):
         acc = acc * x4 + c
-    return acc * x ** power
+    ser = acc * xs ** power
+    if scaled:
+        ser = ser / np.cosh(xs)
+    return np.where(small, ser, direct(x, scaled))
 
 
 def PP(x, scaled: bool = False):
@@ -56,24 +63,14 @@ def PP(x, scaled: bool = False):
 
 def PF(x, scaled: bool = False):
     """sin x cosh x - cos x sinh x (eq 17); divided by cosh x if ``scaled``."""
-    x = np.asarray(x, dtype=float)
-    small = np.abs(x) < _SERIES_MAX
-    xs = np.where(small, x, 0.0)
-    ser = _series(xs, _PF_SERIES, 3)
-    if scaled:
-        return np.where(small, ser / np.cosh(xs), np.sin(x) - np.cos(x) * np.tanh(x))
-    return np.where(small, ser, np.sin(x) * np.cosh(x) - np.cos(x) * np.sinh(x))
+    return _cancelling(x, _PF_SERIES, 3, lambda x, sc: np.sin(x) - np.cos(x) * np.tanh(x) if sc
+                       else np.sin(x) * np.cosh(x) - np.cos(x) * np.sinh(x), scaled)
 
 
 def FF(x, scaled: bool = False):
     """1 - cos x cosh x (eq 18); divided by cosh x if ``scaled``."""
-    x = np.asarray(x, dtype=float)
-    small = np.abs(x) < _SERIES_MAX
-    xs = np.where(small, x, 0.0)
-    ser = _series(xs, _FF_SERIES, 4)
-    if scaled:
-        return np.where(small, ser / np.cosh(xs), sech(x) - np.cos(x))
-    return np.where(small, ser, 1.0 - np.cos(x) * np.cosh(x))
+    return _cancelling(x, _FF_SERIES, 4, lambda x, sc: sech(x) - np.cos(x) if sc
+                       else 1.0 - np.cos(x) * np.cosh(x), scaled)
 
 
 def PSM(Q, PF_i, PP_i, m_next_w2, theta_next):
