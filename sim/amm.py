@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim import amm_kernel as _k
+from sim.amm_alpha import CompiledGeneralizedAlpha
 from sim.history import TimeHistory
 from sim.initial import default_amplitude, initial_state
 from sim.integrators import SecondOrderProblem, get_method
@@ -42,6 +43,7 @@ from sim.modes import (LinkModes, coordinate_offsets, gauss_legendre, joint_shap
 from truth.chain import Chain, _positive
 
 BACKENDS = ("numba", "numpy")
+LOOPS = ("auto", "compiled", "python")
 
 
 def _foreshortening_tensor(modes: LinkModes, x, n_sub: int) -> np.ndarray:
@@ -234,6 +236,8 @@ class AMMModel:
         self._mass_force = _k.mass_force.py_func if py else _k.mass_force
         self._accel = _k.accel.py_func if py else _k.accel
         self._frames = _k.frames.py_func if py else _k.frames
+        self._potential = _k.potential.py_func if py else _k.potential
+        self._monitors = _k.monitors.py_func if py else _k.monitors
 
     def joint_map(self) -> np.ndarray:
         """(n, nq) rows b_i: ``b_i . q'`` is the material relative rotation rate at joint i."""
@@ -293,21 +297,23 @@ class AMMModel:
 
     def potential_energy(self, q) -> float:
         """Elastic energy plus the potential of gravity (zero for mass at the ground pin)."""
-        q = np.asarray(q, dtype=float)
-        V = 0.5 * float(q @ self.K @ q)
-        if np.any(self.gravity != 0.0):
-            pos, ang = self.frames(q)
-            for i, it in enumerate(self.integrals):
-                eta = q[self.eta_index[i]]
-                sx = it.first_moment
-                if self.stiffening:
-                    sx -= 0.5 * eta @ it.shortening_mass @ eta
-                sy = it.alpha @ eta
-                c, s = math.cos(ang[i]), math.sin(ang[i])
-                first = it.mass * pos[i] + np.array([c * sx - s * sy, s * sx + c * sy])
-                V -= float(self.gravity @ first)
-            V -= self.chain.tip_mass * float(self.gravity @ pos[-1])
-        return V
+        return float(self._potential(np.ascontiguousarray(q, dtype=float), self.K, *self._args))
+
+    def monitors(self, Q, QD):
+        """Energy, angular momentum about the pin and tip position at sampled states.
+
+        Parameters
+        ----------
+        Q, QD : array (nt, nq)
+            Coordinates and rates of the whole chain.
+
+        Returns
+        -------
+        energy (nt,), momentum (nt,), tip (nt, 2)
+        """
+        Q = np.ascontiguousarray(Q, dtype=float).reshape(-1, self.nq)
+        QD = np.ascontiguousarray(QD, dtype=float).reshape(-1, self.nq)
+        return self._monitors(Q, QD, self.K, *self._args)
 
     def energy(self, q, qd) -> float:
         """Total mechanical energy T + V (J)."""
@@ -544,7 +550,7 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
              amplitude: float | None = None, stiffening: bool = False, gravity=0.0,
              joint_damping=0.0, modal_damping: float = 0.0, torque=None, prescribed=None,
              dt_out: float | None = None, backend: str = "numba",
-             max_wall_s: float | None = None) -> TimeHistory:
+             max_wall_s: float | None = None, loop: str = "auto") -> TimeHistory:
     """Simulate a pinned-free chain in assumed modes from the shared initial state.
 
     Parameters
@@ -571,6 +577,12 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
         Output interval; default duration/1000 (generalized-alpha: nearest whole steps).
     max_wall_s : float, optional
         Stop (status says so) after this much wall time.
+    loop : {"auto", "compiled", "python"}
+        How generalized-alpha steps: ``"compiled"`` is one numba loop
+        (:class:`sim.amm_alpha.CompiledGeneralizedAlpha`, the same algorithm to round-off);
+        it needs ``backend="numba"`` and no ``torque`` or ``prescribed`` callables.
+        ``"python"`` is the reference loop of :mod:`sim.integrators`; ``"auto"`` (default)
+        takes the compiled loop where it applies.  DOP853 always steps in Python.
 
     Returns
     -------
@@ -578,13 +590,15 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
         ``q``, ``qd``, ``energy``, ``tip``; ``signals``: ``eta`` (modal coordinates),
         ``angular_momentum``, and where present ``work_torques``, ``work_drive``,
         ``work_damping``, ``drive_torque``; ``stats`` from the integrator plus
-        ``energy_drift`` and ``build_s``.  A failed run returns what it computed, with
-        ``status`` saying when and why.
+        ``energy_drift`` and ``build_s``; ``settings["loop"]`` says which loop ran.  A failed
+        run returns what it computed, with ``status`` saying when and why.
     """
     wall0 = time.perf_counter()
     duration = _positive("duration (s)", duration)
     step = None if step is None else _positive("step (s)", step)
     method = get_method(integrator)
+    if loop not in LOOPS:
+        raise ValueError(f"loop must be one of {', '.join(LOOPS)}; got {loop!r}")
     model = AMMModel(chain, basis, modes, stiffening=stiffening, gravity=gravity,
                      joint_damping=joint_damping, modal_damping=modal_damping, backend=backend)
     problem = AMMProblem(model, torque=torque, prescribed=prescribed)
@@ -597,8 +611,16 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
     if dt_out is None:
         dt_out = duration / 1000.0
     F = problem.f_idx
+    compilable = (integrator == "generalized-alpha" and backend == "numba"
+                  and problem.torque is None and problem.p_idx.size == 0)
+    if loop == "compiled" and not compilable:
+        raise ValueError("loop='compiled' needs integrator='generalized-alpha', backend='numba' "
+                         "and no torque or prescribed callables")
+    compiled = compilable and loop != "python"
     if integrator == "generalized-alpha":
         h = _default_step(model, duration) if step is None else step
+        if compiled:
+            method = CompiledGeneralizedAlpha
         solver = method(problem, (0.0, duration), q0[F], qd0[F], h=h, rho_inf=rho_inf,
                         dt_out=dt_out, max_wall_s=max_wall_s)
     else:
@@ -606,34 +628,30 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
                         max_step=step, dt_out=dt_out, max_wall_s=max_wall_s)
     build_s = time.perf_counter() - wall0
     res = solver.run()
-    return _history(model, problem, res, amplitude, theta1, rates, build_s)
+    return _history(model, problem, res, amplitude, theta1, rates, build_s,
+                    "compiled" if compiled else "python")
 
 
-def _history(model, problem, res, amplitude, theta1, rates, build_s):
+def _history(model, problem, res, amplitude, theta1, rates, build_s, loop):
     nt = res.t.size
-    q = np.empty((nt, model.nq))
-    qd = np.empty((nt, model.nq))
-    energy = np.empty(nt)
-    momentum = np.empty(nt)
-    tip = np.empty((nt, 2))
-    drive = np.empty((nt, problem.p_idx.size))
-    for k in range(nt):
-        q[k], qd[k], _ = problem.full_state(res.t[k], res.q[k], res.qd[k])
-        # one evaluation per sample serves energy, momentum and the drive torques
-        M, f = problem.mass_force(res.t[k], res.q[k], res.qd[k])
-        Mfull = problem.evaluate(res.t[k], res.q[k], res.qd[k])[3]
-        energy[k] = 0.5 * qd[k] @ Mfull @ qd[k] + model.potential_energy(q[k])
-        momentum[k] = Mfull[0] @ qd[k]
-        tip[k] = model.tip(q[k])
-        if problem.p_idx.size:
+    if problem.p_idx.size:
+        q = np.empty((nt, model.nq))
+        qd = np.empty((nt, model.nq))
+        drive = np.empty((nt, problem.p_idx.size))
+        for k in range(nt):
+            q[k], qd[k], _ = problem.full_state(res.t[k], res.q[k], res.qd[k])
+            M, f = problem.mass_force(res.t[k], res.q[k], res.qd[k])
             drive[k] = problem.drive_torques(res.t[k], res.q[k], res.qd[k], np.linalg.solve(M, f))
+    else:
+        q, qd = res.q, res.qd
+    energy, momentum, tip = model.monitors(q, qd)  # one compiled pass over the samples
     signals = {"eta": q[:, np.concatenate(model.eta_index)], "angular_momentum": momentum}
     if problem.naux:
         for j, name in enumerate(AMMProblem.AUX):
             signals[name] = res.aux[:, j]
     if problem.p_idx.size:
         signals["drive_torque"] = drive
-    settings = {**model.settings(), "integrator": res.stats.get("method"),
+    settings = {**model.settings(), "integrator": res.stats.get("method"), "loop": loop,
                 "amplitude": amplitude, "theta1": theta1,
                 "rates": None if rates is None else np.asarray(rates, float).ravel().tolist(),
                 "prescribed": [f is not None for f in problem.prescribed],

@@ -216,3 +216,55 @@ def frames(q, off, stiff, lin, alpha, phiL, GL):
         pos[i + 1, 0] = pos[i, 0] + ca * px - sa * py
         pos[i + 1, 1] = pos[i, 1] + sa * px + ca * py
     return pos, angles
+
+
+@_njit
+def potential(q, K, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
+              Gbar, Gx, GL, Gp, GG):
+    """Elastic energy ``q^T K q / 2`` plus the potential of gravity (zero for mass at the
+    ground pin): each link's first moment of mass, foreshortened with stiffening, and the
+    payload at the tip."""
+    V = 0.5 * ((q @ K) @ q)
+    if grav[0] == 0.0 and grav[1] == 0.0:
+        return V
+    n = lin.shape[0]
+    N = alpha.shape[1]
+    pos, ang = frames(q, off, stiff, lin, alpha, phiL, GL)
+    for i in range(n):
+        it = off[i]
+        eta = np.zeros(N)
+        eta[:off[i + 1] - it - 1] = q[it + 1:off[i + 1]]
+        sx = lin[i, 1]
+        if stiff:
+            sx -= 0.5 * (eta @ (Gbar[i] @ eta))
+        sy = alpha[i] @ eta
+        c = np.cos(ang[i])
+        s = np.sin(ang[i])
+        V -= (grav[0] * (lin[i, 0] * pos[i, 0] + c * sx - s * sy)
+              + grav[1] * (lin[i, 0] * pos[i, 1] + s * sx + c * sy))
+    V -= tip_mass * (grav[0] * pos[n, 0] + grav[1] * pos[n, 1])
+    return V
+
+
+@_njit
+def monitors(Q, QD, K, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
+             Gbar, Gx, GL, Gp, GG):
+    """Energy T + V, angular momentum about the pin ``(M q')_1`` and the tip position at
+    each of the sampled states ``Q, QD`` (nt, nq) -> (nt,), (nt,), (nt, 2)."""
+    nt, nq = Q.shape
+    energy = np.empty(nt)
+    momentum = np.empty(nt)
+    tip = np.empty((nt, 2))
+    zero = np.zeros(nq)
+    for k in range(nt):
+        q = np.ascontiguousarray(Q[k])
+        qd = np.ascontiguousarray(QD[k])
+        # M does not depend on the rates: the force part of this call is not needed
+        M, _ = mass_force(q, zero, zero, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL,
+                          Mphi, Gbar, Gx, GL, Gp, GG)
+        Mqd = M @ qd
+        energy[k] = 0.5 * (qd @ Mqd) + potential(q, K, off, stiff, grav, tip_mass, lin, alpha,
+                                                 hmom, phiL, Mphi, Gbar, Gx, GL, Gp, GG)
+        momentum[k] = Mqd[0]
+        tip[k] = frames(q, off, stiff, lin, alpha, phiL, GL)[0][-1]
+    return energy, momentum, tip

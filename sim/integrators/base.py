@@ -203,7 +203,7 @@ class Integrator:
                 t_prev = self.t
                 msg = self._step()
                 if msg is not None:
-                    status = f"stopped at t = {t_prev:.9g} s: {msg}"
+                    status = stopped(t_prev, msg)
                     break
                 while k < t_out.size and t_out[k] <= self.t + slack:
                     q, qd, aux = self._sample(min(t_out[k], self.t))
@@ -216,13 +216,12 @@ class Integrator:
                     k += 1
                 if self.max_wall_s is not None and time.perf_counter() - wall0 > self.max_wall_s:
                     if k < t_out.size:
-                        status = (f"stopped at t = {self.t:.9g} s: wall-time limit "
-                                  f"max_wall_s = {self.max_wall_s:g} s reached")
+                        status = stopped(self.t, wall_limit_message(self.max_wall_s))
                     break
         except NonFiniteError as exc:
-            status = f"stopped at t = {self.t:.9g} s: {exc}"
+            status = stopped(self.t, str(exc))
         except np.linalg.LinAlgError as exc:
-            status = f"stopped at t = {self.t:.9g} s: linear algebra failed ({exc})"
+            status = stopped(self.t, f"linear algebra failed ({exc})")
         self.stats["wall_s"] = time.perf_counter() - wall0
         nq, na = self.problem.nq, self.problem.naux
         return IntegrationResult(
@@ -233,10 +232,24 @@ class Integrator:
             stats=dict(self.stats), status=status)
 
 
+def stopped(t, why: str) -> str:
+    """The status of a run that stopped after its last good state at ``t``."""
+    return f"stopped at t = {t:.9g} s: {why}"
+
+
+def wall_limit_message(max_wall_s: float) -> str:
+    return f"wall-time limit max_wall_s = {max_wall_s:g} s reached"
+
+
+def non_finite_message(what: str, t: float) -> str:
+    """Why a run stopped when ``what`` evaluated at ``t`` was not finite."""
+    return (f"non-finite {what} at t = {t:.9g} s (singular mass matrix, overflow or a bad "
+            "force function)")
+
+
 def finite_or_raise(x, what, t):
     """``x`` unchanged if finite, else :class:`NonFiniteError` naming ``what`` and ``t``."""
     # one reduction: a non-finite entry makes the sum non-finite (cheaper than isfinite-all)
     if not math.isfinite(float(np.sum(x))):
-        raise NonFiniteError(f"non-finite {what} at t = {t:.9g} s (singular mass matrix, "
-                             "overflow or a bad force function)")
+        raise NonFiniteError(non_finite_message(what, t))
     return x

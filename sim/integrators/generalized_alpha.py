@@ -47,6 +47,16 @@ def parameters_from_rho(rho_inf: float) -> dict:
     return {"alpha_m": am, "alpha_f": af, "gamma": g, "beta": 0.25 * (g + 0.5) ** 2}
 
 
+def diverged_message(iterations: int, correction: float, previous: float) -> str:
+    return (f"Newton diverged after {iterations} iterations (correction {correction:.3g} "
+            f">= previous {previous:.3g})")
+
+
+def no_convergence_message(max_newton: int, correction: float, scale: float) -> str:
+    return (f"Newton did not converge in {max_newton} iterations (last correction "
+            f"{correction:.3g}, acceleration scale {scale:.3g})")
+
+
 class GeneralizedAlpha(Integrator):
     """Generalized-alpha with a fixed step and modified Newton iterations.
 
@@ -174,14 +184,12 @@ class GeneralizedAlpha(Integrator):
                         self.stats["newton_stagnations"] += 1
                         self._last_iterations = it
                         return x, None
-                    return x, (f"Newton diverged after {it} iterations (correction {nd:.3g} "
-                               f">= previous {prev:.3g})")
+                    return x, diverged_message(it, nd, prev)
                 if theta / (1.0 - theta) * nd <= self.newton_tol * scale:
                     self._last_iterations = it
                     return x, None
             prev = nd
-        return x, (f"Newton did not converge in {self.max_newton} iterations "
-                   f"(last correction {nd:.3g}, acceleration scale {scale:.3g})")
+        return x, no_convergence_message(self.max_newton, nd, scale)
 
     def _step(self):
         par, h = self.par, self.h
