@@ -1,0 +1,154 @@
+"""The compiled generalized-alpha loop of the assumed-modes chain against the Python reference
+loop: the same trajectory to round-off, the same counters, the same failure reports."""
+import math
+
+import numpy as np
+import pytest
+
+from sim.amm import AMMModel, AMMProblem, simulate
+from sim.amm_alpha import CompiledGeneralizedAlpha
+from truth.chain import Chain, Link
+
+DEG = math.pi / 180
+CH2 = Chain.uniform(2, "pinned-free", theta=30 * DEG)
+THREE = Chain((Link(1.2, 0.8, 1.5), Link(0.9, 1.1, 0.7), Link(1.0, 1.0, 1.0)), "pinned", "free",
+              theta=(0.5, -1.1), tip_mass=0.3)
+GA = dict(integrator="generalized-alpha")
+
+
+def both_loops(chain, **kwargs):
+    out = {loop: simulate(chain, loop=loop, **GA, **kwargs) for loop in ("python", "compiled")}
+    assert out["python"].settings["loop"] == "python"
+    assert out["compiled"].settings["loop"] == "compiled"
+    return out["python"], out["compiled"]
+
+
+def relative(a, b):
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
+
+
+@pytest.mark.parametrize("chain,kwargs", [
+    (CH2, dict(rates=[0.5, -1.0], duration=4.0, step=1e-3)),                      # the coast
+    (CH2, dict(rates=[0.5, -1.0], duration=2.0, step=1e-3, stiffening=True)),
+    (CH2, dict(rates=[0.5, -1.0], duration=1.0, step=1e-3, joint_damping=[0.05, 0.1],
+               modal_damping=0.02)),
+    (Chain((Link(1.0, 1.0, 50.0),), "pinned", "free"),
+     dict(modes=3, gravity=(0.5, -9.81), theta1=-0.3, duration=1.0, step=2e-3)),
+    (THREE, dict(modes=(3, 4, 2), rates=[0.4, -0.8, 1.2], stiffening=True, gravity=9.81,
+                 rho_inf=0.8, duration=0.5, step=1e-3)),
+], ids=["coast", "stiffened", "damped", "gravity", "three-links"])
+def test_compiled_loop_follows_the_python_loop_to_round_off(chain, kwargs):
+    """The same algorithm operation for operation: final state to 1e-10 relative (measured
+    0 to 1e-15: the only differences are BLAS round-off), the same steps, residual
+    evaluations, iteration-matrix refreshes and Newton iterations, hence the same monitors."""
+    py, cp = both_loops(chain, dt_out=1e-2, **kwargs)
+    assert py.ok and cp.ok
+    assert np.array_equal(py.t, cp.t)
+    assert relative(py.q[-1], cp.q[-1]) < 1e-10
+    assert relative(py.qd[-1], cp.qd[-1]) < 1e-10
+    assert relative(py.tip, cp.tip) < 1e-10
+    assert np.max(np.abs(py.energy - cp.energy)) < 1e-10 * np.max(np.abs(py.energy))
+    am = py.signals["angular_momentum"]
+    assert np.max(np.abs(am - cp.signals["angular_momentum"])) < 1e-10 * np.max(np.abs(am))
+    for key in ("steps", "nfev", "njev", "newton_iterations", "lu_decompositions",
+                "newton_stagnations", "h"):
+        assert py.stats[key] == cp.stats[key], key
+    assert set(py.signals) == set(cp.signals)
+    if "work_damping" in py.signals:
+        W = py.signals["work_damping"]
+        assert W[-1] < 0 and relative(W, cp.signals["work_damping"]) < 1e-10
+        # the damping work closes the energy balance to the method's second order
+        balance = cp.energy - cp.energy[0] - cp.signals["work_damping"]
+        assert np.max(np.abs(balance)) < 1e-4 * abs(W[-1])
+
+
+def test_compiled_coast_energy_drift_is_second_order_with_the_reference_values():
+    """The torque-free coast of the README, energy sampled at every step: 2.99e-6 at
+    h = 2e-3 and 7.15e-7 at h = 1e-3 (the Python loop's values), a ratio of 4."""
+    drift = [simulate(CH2, **GA, step=h, dt_out=h, rates=[0.5, -1.0], duration=4.0)
+             for h in (2e-3, 1e-3)]
+    assert all(d.settings["loop"] == "compiled" for d in drift)
+    d = [h.energy_drift() for h in drift]
+    assert d[0] == pytest.approx(2.9923e-6, rel=1e-3)
+    assert d[1] == pytest.approx(7.1540e-7, rel=1e-3)
+    assert d[0] / d[1] == pytest.approx(4.0, rel=0.05)
+
+
+def test_absurd_step_stops_with_the_reference_reason_and_keeps_the_history():
+    """A pendulum under strong gravity with a 20 ms step: Newton fails at t = 0.78 s as the
+    chain swings fast; both loops stop at the same step with the same message and keep the
+    same finite samples."""
+    kw = dict(step=0.02, gravity=100.0, duration=1.0, amplitude=0.0, dt_out=0.02)
+    py, cp = both_loops(CH2, **kw)
+    assert not cp.ok and cp.status == py.status
+    assert cp.status.startswith("stopped at t = 0.78 s: Newton did not converge")
+    assert cp.stats["steps"] == py.stats["steps"] == 39
+    assert cp.t.size == 40 and cp.t[-1] == pytest.approx(0.78)
+    for arr in (cp.q, cp.qd, cp.tip, cp.energy, cp.signals["angular_momentum"]):
+        assert arr.shape[0] == cp.t.size and np.all(np.isfinite(arr))
+    assert relative(py.q, cp.q) < 1e-10
+
+
+def test_failure_at_the_first_step_keeps_the_initial_state():
+    h = simulate(CH2, **GA, step=0.5, rates=[50.0, -50.0], stiffening=True, duration=2.0)
+    assert h.settings["loop"] == "compiled"
+    assert h.status.startswith("stopped at t = 0 s: Newton did not converge in 25 iterations")
+    assert h.t.size == 1 and h.stats["steps"] == 0
+    q0, qd0 = AMMModel(CH2).initial_coordinates(0.0, [50.0, -50.0])
+    assert np.array_equal(h.q[0], q0) and np.array_equal(h.qd[0], qd0)
+
+
+def test_non_finite_start_reports_and_returns_empty_arrays():
+    h = simulate(CH2, **GA, step=1e-3, rates=[1e160, -1e160], duration=0.1)
+    assert h.settings["loop"] == "compiled"
+    assert h.status.startswith("stopped at t = 0 s: linear algebra failed")
+    assert h.t.size == 0 and h.q.shape == (0, 12) and h.energy.shape == (0,)
+
+
+def test_wall_time_limit_stops_between_chunks():
+    h = simulate(CH2, **GA, step=1e-4, rates=[0.5, -1.0], duration=20.0, max_wall_s=0.02)
+    assert h.settings["loop"] == "compiled"
+    assert "wall-time limit max_wall_s = 0.02 s" in h.status
+    assert 0 < h.t[-1] < 20.0 and h.stats["steps"] % 256 == 0
+    t_stop = float(h.status.split("t = ")[1].split(" s")[0])
+    assert t_stop == pytest.approx(h.stats["steps"] * 1e-4)
+
+
+def test_loop_selection():
+    kw = dict(duration=0.01, step=1e-3, **GA)
+    assert simulate(CH2, **kw).settings["loop"] == "compiled"
+    assert simulate(CH2, backend="numpy", **kw).settings["loop"] == "python"
+    assert simulate(CH2, torque=lambda t, q, qd: np.zeros(2), **kw).settings["loop"] == "python"
+    assert simulate(CH2, duration=0.01).settings["loop"] == "python"  # DOP853
+    with pytest.raises(ValueError, match="loop"):
+        simulate(CH2, loop="fortran", **kw)
+    with pytest.raises(ValueError, match="loop='compiled'"):
+        simulate(CH2, loop="compiled", prescribed=[lambda t: (0.0, 0.0, 0.0), None], **kw)
+    with pytest.raises(ValueError, match="loop='compiled'"):
+        simulate(CH2, loop="compiled", duration=0.01)
+
+
+def test_compiled_integrator_refuses_callbacks_and_numpy_models():
+    m = AMMModel(CH2)
+    q0, qd0 = m.initial_coordinates(0.0, [0.5, -1.0])
+    with pytest.raises(ValueError, match="torque or prescribed"):
+        CompiledGeneralizedAlpha(AMMProblem(m, torque=lambda t, q, qd: np.zeros(2)), (0, 1),
+                                 q0, qd0, h=1e-3)
+    with pytest.raises(ValueError, match="backend"):
+        CompiledGeneralizedAlpha(AMMProblem(AMMModel(CH2, backend="numpy")), (0, 1), q0, qd0,
+                                 h=1e-3)
+    with pytest.raises(ValueError, match="h"):
+        CompiledGeneralizedAlpha(AMMProblem(m), (0, 1), q0, qd0, h=-1.0)
+
+
+def test_batch_monitors_are_the_model_functions():
+    """The compiled pass over the samples returns T + V, (M q')_1 and the tip of each state."""
+    m = AMMModel(THREE, "mass-augmented", (3, 4, 2), stiffening=True, gravity=(0.3, -9.81))
+    rng = np.random.default_rng(4)
+    Q = 0.1 * rng.normal(size=(3, m.nq))
+    QD = rng.normal(size=(3, m.nq))
+    E, H, tip = m.monitors(Q, QD)
+    for k in range(3):
+        assert E[k] == pytest.approx(m.energy(Q[k], QD[k]), rel=1e-14)
+        assert H[k] == pytest.approx(m.angular_momentum(Q[k], QD[k]), rel=1e-14)
+        assert np.allclose(tip[k], m.tip(Q[k]), rtol=0, atol=1e-15)
