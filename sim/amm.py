@@ -35,6 +35,7 @@ import numpy as np
 
 from sim import amm_kernel as _k
 from sim.amm_alpha import CompiledGeneralizedAlpha
+from sim.amm_dop853 import CompiledDOP853
 from sim.history import TimeHistory
 from sim.initial import default_amplitude, initial_state
 from sim.integrators import SecondOrderProblem, get_method
@@ -578,11 +579,12 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
     max_wall_s : float, optional
         Stop (status says so) after this much wall time.
     loop : {"auto", "compiled", "python"}
-        How generalized-alpha steps: ``"compiled"`` is one numba loop
-        (:class:`sim.amm_alpha.CompiledGeneralizedAlpha`, the same algorithm to round-off);
-        it needs ``backend="numba"`` and no ``torque`` or ``prescribed`` callables.
-        ``"python"`` is the reference loop of :mod:`sim.integrators`; ``"auto"`` (default)
-        takes the compiled loop where it applies.  DOP853 always steps in Python.
+        How the integrator steps: ``"compiled"`` is one numba loop
+        (:class:`sim.amm_alpha.CompiledGeneralizedAlpha`, :class:`sim.amm_dop853.CompiledDOP853`:
+        the same algorithms, the same results to round-off, several times faster); it needs
+        ``backend="numba"`` and no ``torque`` or ``prescribed`` callables.  ``"python"`` is the
+        reference loop of :mod:`sim.integrators` (scipy's stepper for DOP853); ``"auto"``
+        (default) takes the compiled loop where it applies.
 
     Returns
     -------
@@ -611,21 +613,20 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
     if dt_out is None:
         dt_out = duration / 1000.0
     F = problem.f_idx
-    compilable = (integrator == "generalized-alpha" and backend == "numba"
-                  and problem.torque is None and problem.p_idx.size == 0)
+    compilable = backend == "numba" and problem.torque is None and problem.p_idx.size == 0
     if loop == "compiled" and not compilable:
-        raise ValueError("loop='compiled' needs integrator='generalized-alpha', backend='numba' "
-                         "and no torque or prescribed callables")
+        raise ValueError("loop='compiled' needs backend='numba' and no torque or prescribed "
+                         "callables")
     compiled = compilable and loop != "python"
     if integrator == "generalized-alpha":
         h = _default_step(model, duration) if step is None else step
-        if compiled:
-            method = CompiledGeneralizedAlpha
-        solver = method(problem, (0.0, duration), q0[F], qd0[F], h=h, rho_inf=rho_inf,
-                        dt_out=dt_out, max_wall_s=max_wall_s)
+        solver = (CompiledGeneralizedAlpha if compiled else method)(
+            problem, (0.0, duration), q0[F], qd0[F], h=h, rho_inf=rho_inf, dt_out=dt_out,
+            max_wall_s=max_wall_s)
     else:
-        solver = method(problem, (0.0, duration), q0[F], qd0[F], rtol=rtol, atol=atol,
-                        max_step=step, dt_out=dt_out, max_wall_s=max_wall_s)
+        solver = (CompiledDOP853 if compiled else method)(
+            problem, (0.0, duration), q0[F], qd0[F], rtol=rtol, atol=atol, max_step=step,
+            dt_out=dt_out, max_wall_s=max_wall_s)
     build_s = time.perf_counter() - wall0
     res = solver.run()
     return _history(model, problem, res, amplitude, theta1, rates, build_s,

@@ -200,16 +200,8 @@ dt_out, max_wall_s
     """
 
     def __init__(self, problem, t_span, q0, qd0, **options):
-        model = getattr(problem, "model", None)
-        if model is None or not hasattr(model, "_args"):
-            raise ValueError("problem must be a sim.amm.AMMProblem for the compiled loop")
-        if problem.torque is not None or problem.p_idx.size:
-            raise ValueError("problem: the compiled loop takes no torque or prescribed "
-                             "callbacks (use the Python loop)")
-        if model.backend != "numba":
-            raise ValueError(f"backend must be 'numba' for the compiled loop, got {model.backend!r}")
+        self.model = compiled_model(problem)
         super().__init__(problem, t_span, q0, qd0, **options)
-        self.model = model
 
     def run(self) -> IntegrationResult:
         """Integrate to ``t_end`` or to the first failure; never raises for a failed run."""
@@ -278,3 +270,23 @@ dt_out, max_wall_s
         if code == SINGULAR:
             return "linear algebra failed (Singular matrix)"
         return "non-finite coordinates or rates"
+
+
+def compiled_model(problem):
+    """The :class:`sim.amm.AMMModel` of a problem that a compiled loop can run.
+
+    Raises
+    ------
+    ValueError
+        Naming ``problem`` (not an AMMProblem, or with torque or prescribed callbacks) or
+        ``backend`` (a numpy-backend model).
+    """
+    model = getattr(problem, "model", None)
+    if model is None or not hasattr(model, "_args"):
+        raise ValueError("problem must be a sim.amm.AMMProblem for the compiled loop")
+    if problem.torque is not None or problem.p_idx.size:
+        raise ValueError("problem: the compiled loop takes no torque or prescribed callbacks "
+                         "(use the Python loop)")
+    if model.backend != "numba":
+        raise ValueError(f"backend must be 'numba' for the compiled loop, got {model.backend!r}")
+    return model
