@@ -1,5 +1,6 @@
-"""The compiled generalized-alpha loop of the assumed-modes chain against the Python reference
-loop: the same trajectory to round-off, the same counters, the same failure reports."""
+"""The compiled loops of the assumed-modes chain (generalized-alpha, DOP853) against the Python
+reference loops: the same trajectory to round-off, the same counters, the same failure
+reports."""
 import math
 
 import numpy as np
@@ -7,6 +8,7 @@ import pytest
 
 from sim.amm import AMMModel, AMMProblem, simulate
 from sim.amm_alpha import CompiledGeneralizedAlpha
+from sim.amm_dop853 import CompiledDOP853
 from truth.chain import Chain, Link
 
 DEG = math.pi / 180
@@ -17,7 +19,8 @@ GA = dict(integrator="generalized-alpha")
 
 
 def both_loops(chain, **kwargs):
-    out = {loop: simulate(chain, loop=loop, **GA, **kwargs) for loop in ("python", "compiled")}
+    kwargs = {**GA, **kwargs}
+    out = {loop: simulate(chain, loop=loop, **kwargs) for loop in ("python", "compiled")}
     assert out["python"].settings["loop"] == "python"
     assert out["compiled"].settings["loop"] == "compiled"
     return out["python"], out["compiled"]
@@ -27,21 +30,23 @@ def relative(a, b):
     return float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
 
 
-@pytest.mark.parametrize("chain,kwargs", [
-    (CH2, dict(rates=[0.5, -1.0], duration=4.0, step=1e-3)),                      # the coast
-    (CH2, dict(rates=[0.5, -1.0], duration=2.0, step=1e-3, stiffening=True)),
-    (CH2, dict(rates=[0.5, -1.0], duration=1.0, step=1e-3, joint_damping=[0.05, 0.1],
-               modal_damping=0.02)),
-    (Chain((Link(1.0, 1.0, 50.0),), "pinned", "free"),
-     dict(modes=3, gravity=(0.5, -9.81), theta1=-0.3, duration=1.0, step=2e-3)),
+PENDULUM = Chain((Link(1.0, 1.0, 50.0),), "pinned", "free")
+SCENES = [
+    (CH2, dict(rates=[0.5, -1.0], duration=4.0)),                                   # the coast
+    (CH2, dict(rates=[0.5, -1.0], duration=2.0, stiffening=True)),
+    (CH2, dict(rates=[0.5, -1.0], duration=1.0, joint_damping=[0.05, 0.1], modal_damping=0.02)),
+    (PENDULUM, dict(modes=3, gravity=(0.5, -9.81), theta1=-0.3, duration=1.0)),
     (THREE, dict(modes=(3, 4, 2), rates=[0.4, -0.8, 1.2], stiffening=True, gravity=9.81,
-                 rho_inf=0.8, duration=0.5, step=1e-3)),
-], ids=["coast", "stiffened", "damped", "gravity", "three-links"])
-def test_compiled_loop_follows_the_python_loop_to_round_off(chain, kwargs):
-    """The same algorithm operation for operation: final state to 1e-10 relative (measured
-    0 to 1e-15: the only differences are BLAS round-off), the same steps, residual
-    evaluations, iteration-matrix refreshes and Newton iterations, hence the same monitors."""
-    py, cp = both_loops(chain, dt_out=1e-2, **kwargs)
+                 duration=0.5)),
+]
+IDS = ["coast", "stiffened", "damped", "gravity", "three-links"]
+# per scene: generalized-alpha's step and spectral radius
+ALPHA = [dict(step=1e-3), dict(step=1e-3), dict(step=1e-3), dict(step=2e-3),
+         dict(step=1e-3, rho_inf=0.8)]
+
+
+def assert_same_run(py, cp, counters):
+    """Final state, tip, monitors to 1e-10 relative and identical counters."""
     assert py.ok and cp.ok
     assert np.array_equal(py.t, cp.t)
     assert relative(py.q[-1], cp.q[-1]) < 1e-10
@@ -50,16 +55,39 @@ def test_compiled_loop_follows_the_python_loop_to_round_off(chain, kwargs):
     assert np.max(np.abs(py.energy - cp.energy)) < 1e-10 * np.max(np.abs(py.energy))
     am = py.signals["angular_momentum"]
     assert np.max(np.abs(am - cp.signals["angular_momentum"])) < 1e-10 * np.max(np.abs(am))
-    for key in ("steps", "nfev", "njev", "newton_iterations", "lu_decompositions",
-                "newton_stagnations", "h"):
+    for key in counters:
         assert py.stats[key] == cp.stats[key], key
     assert set(py.signals) == set(cp.signals)
     if "work_damping" in py.signals:
         W = py.signals["work_damping"]
         assert W[-1] < 0 and relative(W, cp.signals["work_damping"]) < 1e-10
-        # the damping work closes the energy balance to the method's second order
+        # the damping work closes the energy balance to the method's order
         balance = cp.energy - cp.energy[0] - cp.signals["work_damping"]
         assert np.max(np.abs(balance)) < 1e-4 * abs(W[-1])
+
+
+@pytest.mark.parametrize("scene", range(len(SCENES)), ids=IDS)
+def test_compiled_alpha_follows_the_python_loop_to_round_off(scene):
+    """The same algorithm operation for operation: final state to 1e-10 relative (measured
+    0 to 1e-15: the only differences are BLAS round-off), the same steps, residual
+    evaluations, iteration-matrix refreshes and Newton iterations, hence the same monitors."""
+    chain, kwargs = SCENES[scene]
+    py, cp = both_loops(chain, dt_out=1e-2, **kwargs, **ALPHA[scene])
+    assert_same_run(py, cp, ("steps", "nfev", "njev", "newton_iterations",
+                             "lu_decompositions", "newton_stagnations", "h"))
+
+
+@pytest.mark.parametrize("scene", range(len(SCENES)), ids=IDS)
+def test_compiled_dop853_follows_scipy_to_round_off(scene):
+    """scipy's DOP853 step for step: the same accepted steps and evaluations (rejected steps
+    and dense output included), the same samples to 1e-10 relative (measured ~1e-15)."""
+    chain, kwargs = SCENES[scene]
+    py, cp = both_loops(chain, integrator="dop853", dt_out=3e-3, **kwargs)
+    assert_same_run(py, cp, ("steps", "nfev"))
+    assert cp.stats["rejected"] > 0  # stability-limited steps: scipy does not count these
+    # energy, less the work of damping where there is some, is conserved to the tolerance
+    E = cp.energy - cp.signals.get("work_damping", 0.0)
+    assert np.max(np.abs(E - E[0])) < 1e-9 * abs(E[0])
 
 
 def test_compiled_coast_energy_drift_is_second_order_with_the_reference_values():
@@ -98,47 +126,68 @@ def test_failure_at_the_first_step_keeps_the_initial_state():
     assert np.array_equal(h.q[0], q0) and np.array_equal(h.qd[0], qd0)
 
 
-def test_non_finite_start_reports_and_returns_empty_arrays():
-    h = simulate(CH2, **GA, step=1e-3, rates=[1e160, -1e160], duration=0.1)
-    assert h.settings["loop"] == "compiled"
-    assert h.status.startswith("stopped at t = 0 s: linear algebra failed")
-    assert h.t.size == 0 and h.q.shape == (0, 12) and h.energy.shape == (0,)
+@pytest.mark.parametrize("integrator", ["generalized-alpha", "dop853"])
+def test_non_finite_start_reports_as_the_reference_and_returns_empty_arrays(integrator):
+    kw = dict(integrator=integrator, step=1e-3, rates=[1e160, -1e160], duration=0.1)
+    py, cp = both_loops(CH2, **kw)
+    assert cp.status == py.status
+    assert cp.status.startswith("stopped at t = 0 s: linear algebra failed")
+    assert cp.t.size == 0 and cp.q.shape == (0, 12) and cp.energy.shape == (0,)
 
 
-def test_wall_time_limit_stops_between_chunks():
-    h = simulate(CH2, **GA, step=1e-4, rates=[0.5, -1.0], duration=20.0, max_wall_s=0.02)
+@pytest.mark.parametrize("integrator,chunk", [("generalized-alpha", 256), ("dop853", None)])
+def test_wall_time_limit_stops_between_chunks_and_keeps_the_history(integrator, chunk):
+    h = simulate(CH2, integrator=integrator, step=1e-4, rates=[0.5, -1.0], duration=20.0,
+                 dt_out=1e-3, max_wall_s=0.02)
     assert h.settings["loop"] == "compiled"
     assert "wall-time limit max_wall_s = 0.02 s" in h.status
-    assert 0 < h.t[-1] < 20.0 and h.stats["steps"] % 256 == 0
     t_stop = float(h.status.split("t = ")[1].split(" s")[0])
-    assert t_stop == pytest.approx(h.stats["steps"] * 1e-4)
+    assert 0 < h.t[-1] <= t_stop < 20.0 and np.all(np.isfinite(h.q))
+    if chunk:
+        assert h.stats["steps"] % chunk == 0
+        assert t_stop == pytest.approx(h.stats["steps"] * 1e-4)
 
 
 def test_loop_selection():
     kw = dict(duration=0.01, step=1e-3, **GA)
     assert simulate(CH2, **kw).settings["loop"] == "compiled"
+    assert simulate(CH2, duration=0.01).settings["loop"] == "compiled"  # DOP853
     assert simulate(CH2, backend="numpy", **kw).settings["loop"] == "python"
     assert simulate(CH2, torque=lambda t, q, qd: np.zeros(2), **kw).settings["loop"] == "python"
-    assert simulate(CH2, duration=0.01).settings["loop"] == "python"  # DOP853
+    assert simulate(CH2, loop="python", duration=0.01).settings["loop"] == "python"
     with pytest.raises(ValueError, match="loop"):
         simulate(CH2, loop="fortran", **kw)
     with pytest.raises(ValueError, match="loop='compiled'"):
         simulate(CH2, loop="compiled", prescribed=[lambda t: (0.0, 0.0, 0.0), None], **kw)
     with pytest.raises(ValueError, match="loop='compiled'"):
-        simulate(CH2, loop="compiled", duration=0.01)
+        simulate(CH2, loop="compiled", backend="numpy", duration=0.01)
 
 
-def test_compiled_integrator_refuses_callbacks_and_numpy_models():
+@pytest.mark.parametrize("cls,opts", [(CompiledGeneralizedAlpha, {"h": 1e-3}),
+                                      (CompiledDOP853, {})])
+def test_compiled_integrators_refuse_callbacks_and_numpy_models(cls, opts):
     m = AMMModel(CH2)
     q0, qd0 = m.initial_coordinates(0.0, [0.5, -1.0])
     with pytest.raises(ValueError, match="torque or prescribed"):
-        CompiledGeneralizedAlpha(AMMProblem(m, torque=lambda t, q, qd: np.zeros(2)), (0, 1),
-                                 q0, qd0, h=1e-3)
+        cls(AMMProblem(m, torque=lambda t, q, qd: np.zeros(2)), (0, 1), q0, qd0, **opts)
     with pytest.raises(ValueError, match="backend"):
-        CompiledGeneralizedAlpha(AMMProblem(AMMModel(CH2, backend="numpy")), (0, 1), q0, qd0,
-                                 h=1e-3)
-    with pytest.raises(ValueError, match="h"):
-        CompiledGeneralizedAlpha(AMMProblem(m), (0, 1), q0, qd0, h=-1.0)
+        cls(AMMProblem(AMMModel(CH2, backend="numpy")), (0, 1), q0, qd0, **opts)
+    with pytest.raises(ValueError, match="problem"):
+        cls(object(), (0, 1), q0, qd0, **opts)
+    with pytest.raises(ValueError, match="t_span"):
+        cls(AMMProblem(m), (1, 0), q0, qd0, **opts)
+
+
+def test_compiled_dop853_first_step():
+    m = AMMModel(CH2)
+    q0, qd0 = m.initial_coordinates(0.0, [0.5, -1.0])
+    with pytest.raises(ValueError, match="first_step"):
+        CompiledDOP853(AMMProblem(m), (0, 1), q0, qd0, first_step=2.0)
+    p = AMMProblem(m)
+    a = CompiledDOP853(p, (0, 0.2), q0, qd0, first_step=1e-4).run()
+    from sim.integrators import DOP853
+    b = DOP853(p, (0, 0.2), q0, qd0, first_step=1e-4).run()
+    assert a.stats["steps"] == b.stats["steps"] and relative(b.q[-1], a.q[-1]) < 1e-10
 
 
 def test_batch_monitors_are_the_model_functions():
