@@ -1,8 +1,10 @@
 """Cost and accuracy of the native assumed-modes simulator.
 
 1. Right-hand side: one evaluation of ``M(q), f(q, q')`` (:mod:`sim.amm_kernel`) compiled by
-   numba against the same source run as plain numpy, for several chain sizes, with and
-   without foreshortening (median of repeated calls, microseconds).
+   numba against the same source run as Python (its per-link helpers compiled either way),
+   for several chain sizes, with and without foreshortening (median of repeated calls from
+   Python, microseconds), and the compiled call inside a compiled loop, as the compiled
+   integrators see it.
 2. The torque-free coast of the issue (2 links, theta_2 = 30 deg, rates 0.5 and -1.0 rad/s,
    4 s, mass-augmented N = 5): DOP853 at several tolerances and generalized-alpha
    (rho_inf = 1) at several steps, numba and numpy backends, each numba case stepped by the
@@ -36,6 +38,7 @@ import platform
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from sim import amm_kernel
@@ -49,19 +52,38 @@ ANCF_REF_STEP = 1.25e-4
 REPEATS = 3
 
 
+@numba.njit(cache=True)
+def _repeat_mass_force(calls, q, qd, Q, kargs):
+    s = 0.0
+    for _ in range(calls):
+        M, _ = amm_kernel.mass_force(q, qd, Q, *kargs)
+        s += M[0, 0]
+    return s
+
+
 def kernel_cost(model: AMMModel, calls: int) -> dict:
     q0, qd0 = model.initial_coordinates(0.0, np.linspace(0.5, -1.0, model.n))
     Q = np.zeros(model.nq)
     out = {}
-    for name, fn in (("numba", amm_kernel.mass_force), ("numpy", amm_kernel.mass_force.py_func)):
-        fn(q0, qd0, Q, *model._args)  # compile / warm up
+    loops = (("numba", lambda: amm_kernel.mass_force(q0, qd0, Q, *model._args)),
+             ("numpy", lambda: amm_kernel.mass_force.py_func(q0, qd0, Q, *model._args)))
+    for name, fn in loops:
+        fn()  # compile / warm up
         reps = []
         for _ in range(5):
             t0 = time.perf_counter()
             for _ in range(calls):
-                fn(q0, qd0, Q, *model._args)
+                fn()
             reps.append((time.perf_counter() - t0) / calls)
         out[name] = 1e6 * float(np.median(reps))
+    # as the compiled loops see it: no call from Python
+    _repeat_mass_force(1, q0, qd0, Q, model._args)
+    reps = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        _repeat_mass_force(calls, q0, qd0, Q, model._args)
+        reps.append((time.perf_counter() - t0) / calls)
+    out["in_loop"] = 1e6 * float(np.median(reps))
     return out
 
 
@@ -73,7 +95,7 @@ def kernel_table():
         c = kernel_cost(m, 2000 if N <= 8 else 500)
         rows.append({"table": "kernel", "case": f"n={n} N={N}" + (" stiffening" if stiff else ""),
                      "nq": m.nq, "numba_us": c["numba"], "numpy_us": c["numpy"],
-                     "speedup": c["numpy"] / c["numba"]})
+                     "speedup": c["numpy"] / c["numba"], "numba_in_loop_us": c["in_loop"]})
     return rows
 
 
@@ -211,8 +233,9 @@ def main():
         w = csv.DictWriter(f, fieldnames=fields)
         w.writeheader()
         w.writerows(every)
-    kmd = _markdown(krows, ["case", "nq", "numba_us", "numpy_us", "speedup"],
-                    {"numba_us": "{:.1f}", "numpy_us": "{:.1f}", "speedup": "{:.1f}"})
+    kmd = _markdown(krows, ["case", "nq", "numba_us", "numpy_us", "speedup", "numba_in_loop_us"],
+                    {"numba_us": "{:.1f}", "numpy_us": "{:.1f}", "speedup": "{:.1f}",
+                     "numba_in_loop_us": "{:.1f}"})
     cmd = _markdown(crows, ["case", "wall_per_sim_s", "steps", "nfev", "newton", "energy_drift",
                             "tip_err_over_L", "vs_python_loop"],
                     {"wall_per_sim_s": "{:.4f}", "energy_drift": "{:.2e}", "tip_err_over_L": "{:.2e}",
@@ -232,8 +255,10 @@ def main():
                     key=lambda r: r["time_err_over_L"])
     report = (f"# Native assumed-modes simulator: cost and accuracy\n\nMachine: {os.cpu_count()} cores "
               f"({platform.processor() or platform.machine()}), Python {platform.python_version()}, "
-              f"numba {numba_version()}; total wall {wall:.0f} s.\n\n"
+              f"numba {numba.__version__}; total wall {wall:.0f} s.\n\n"
               f"## One right-hand-side evaluation (M and f), microseconds\n\n"
+              f"numpy: the entry point run as Python over the compiled per-link helpers; "
+              f"in_loop: called from a compiled loop.\n\n"
               f"{kmd}\n\n## Torque-free coast, 2 links, 4 s (wall time per simulated second)\n\n"
               f"Tip error: max over the trajectory of |tip - reference| / L, reference DOP853 at "
               f"rtol 1e-13.  vs_python_loop: largest difference of a compiled run's samples "
@@ -249,11 +274,6 @@ def main():
               f"{ancf_best['wall_per_sim_s']:.3f} s per simulated second).\n\n{amd}\n")
     (OUT / "bench_amm.md").write_text(report)
     print(report)
-
-
-def numba_version():
-    import numba
-    return numba.__version__
 
 
 if __name__ == "__main__":

@@ -1,8 +1,12 @@
 """Hot path of the assumed-modes chain: mass matrix and forces from precomputed modal integrals.
 
-Pure functions of the state and of the model's arrays, written once in numpy style so that
-numba compiles them (``backend="numba"``, ~microseconds a call) and the same source runs
-as plain numpy (``.py_func``, for the benchmark and for debugging).
+Pure functions of the state and of the model's arrays.  The entry points (``mass_force``,
+``accel``, ``frames``, ``potential``, ``monitors``) are written in numpy style so that numba
+compiles them (``backend="numba"``, a few microseconds a call, less inside a compiled loop)
+and the same source runs as Python (``.py_func``, ``backend="numpy"``, for the benchmark and
+for debugging).  The per-link helpers they call (``_link_terms``, ``_project``) are compiled
+under either backend and spell their small products as loops: at these sizes (vectors of N,
+matrices of 3 + N) a BLAS call and its result array cost more than the arithmetic.
 
 Kinematics (per link i, in its own frame: origin at its inboard joint, x along its
 undeformed axis, rotating at Omega_i = theta_1' + ... + theta_i')::
@@ -45,6 +49,38 @@ except ImportError:  # pragma: no cover
 
 
 @_njit
+def _mv(A, x):
+    """``A @ x`` by loops: at the kernel's sizes a BLAS call costs more than its arithmetic."""
+    out = np.zeros(A.shape[0])
+    for r in range(A.shape[0]):
+        s = 0.0
+        for c in range(x.size):
+            s += A[r, c] * x[c]
+        out[r] = s
+    return out
+
+
+@_njit
+def _vm(x, A):
+    """``x @ A`` by loops."""
+    out = np.zeros(A.shape[1])
+    for r in range(x.size):
+        xr = x[r]
+        for c in range(A.shape[1]):
+            out[c] += xr * A[r, c]
+    return out
+
+
+@_njit
+def _dot(x, y):
+    """``x @ y`` by a loop."""
+    s = 0.0
+    for r in range(x.size):
+        s += x[r] * y[r]
+    return s
+
+
+@_njit
 def _link_terms(i, eta, etad, Om, stiff, lin, alpha, hmom, phiL, Mphi,
                 Gbar, Gx, GL, Gp, GG):
     """Link invariants at a state: Mlink (3+N)^2, g (3+N), Gamma(L) (2, 3+N), gamma(L) (2)."""
@@ -52,12 +88,12 @@ def _link_terms(i, eta, etad, Om, stiff, lin, alpha, hmom, phiL, Mphi,
     k = 3 + N
     m, s1, s2, L = lin[i, 0], lin[i, 1], lin[i, 2], lin[i, 3]
     al, hm, pl, Mp = alpha[i], hmom[i], phiL[i], Mphi[i]
-    Mpe = Mp @ eta
-    Mped = Mp @ etad
-    ae = al @ eta
-    aed = al @ etad
-    wL = pl @ eta
-    wLd = pl @ etad
+    Mpe = _mv(Mp, eta)
+    Mped = _mv(Mp, etad)
+    ae = _dot(al, eta)
+    aed = _dot(al, etad)
+    wL = _dot(pl, eta)
+    wLd = _dot(pl, etad)
     Om2 = Om * Om
 
     Ml = np.zeros((k, k))
@@ -67,12 +103,12 @@ def _link_terms(i, eta, etad, Om, stiff, lin, alpha, hmom, phiL, Mphi,
     Ml[0, 2] = -ae
     Ml[1, 2] = s1
     Ml[1, 3:] = al
-    Ml[2, 2] = s2 + eta @ Mpe
+    Ml[2, 2] = s2 + _dot(eta, Mpe)
     Ml[2, 3:] = hm
     Ml[3:, 3:] = Mp
     g[0] = -Om2 * s1 - 2.0 * Om * aed
     g[1] = -Om2 * ae
-    g[2] = 2.0 * Om * (eta @ Mped)
+    g[2] = 2.0 * Om * _dot(eta, Mped)
     g[3:] = -Om2 * Mpe
     GamL = np.zeros((2, k))
     GamL[0, 0] = 1.0
@@ -88,38 +124,83 @@ def _link_terms(i, eta, etad, Om, stiff, lin, alpha, hmom, phiL, Mphi,
         # second-order foreshortening u = -1/2 eta^T G(x) eta and all that it brings
         ee = np.outer(eta, eta).ravel()
         ed = np.outer(eta, etad).ravel()
-        Gbe = Gbar[i] @ eta
-        Gxe = Gx[i] @ eta
-        GLe = GL[i] @ eta
-        Iu = -0.5 * (eta @ Gbe)
-        uL = -0.5 * (eta @ GLe)
+        Gbe = _mv(Gbar[i], eta)
+        Gxe = _mv(Gx[i], eta)
+        GLe = _mv(GL[i], eta)
+        Iu = -0.5 * _dot(eta, Gbe)
+        uL = -0.5 * _dot(eta, GLe)
         Gpi = Gp[i]
-        pe = Gpi @ ee                                  # int rho phi_l eta^T G eta
-        T1 = (eta @ Gpi).reshape((N, N))               # int rho w G
-        T1d = (etad @ Gpi).reshape((N, N))             # int rho w' G
+        pe = _mv(Gpi, ee)                              # int rho phi_l eta^T G eta
+        T1 = _vm(eta, Gpi).reshape((N, N))             # int rho w G
+        T1d = _vm(etad, Gpi).reshape((N, N))           # int rho w' G
+        # the quartic terms, N^2 x N^2: large enough for BLAS to pay
         GGe = (GG[i] @ ee).reshape((N, N))             # int rho (G eta)(G eta)^T
         Q2 = (GG[i] @ ed).reshape((N, N))              # int rho (G eta)(G eta')^T
-        GGee = GGe @ eta
+        GGee = _mv(GGe, eta)
         Ml[1, 2] += Iu
         Ml[0, 3:] = -Gbe
-        Ml[2, 2] += -(eta @ Gxe) + 0.25 * (eta @ GGee)
-        Ml[2, 3:] += T1 @ eta - 0.5 * pe
+        Ml[2, 2] += -_dot(eta, Gxe) + 0.25 * _dot(eta, GGee)
+        Ml[2, 3:] += _mv(T1, eta) - 0.5 * pe
         Ml[3:, 3:] += GGe
-        g[0] += -Om2 * Iu - etad @ (Gbar[i] @ etad)
-        g[1] += -2.0 * Om * (Gbe @ etad)
-        g[2] += 2.0 * Om * (-(Gxe @ etad) + 0.5 * (GGee @ etad)) + etad @ (T1 @ etad)
-        g[3:] += (Om2 * (Gxe - 0.5 * GGee) - 2.0 * Om * (Gpi @ ed)
-                  + 2.0 * Om * (T1d @ eta) + Q2 @ etad)
+        g[0] += -Om2 * Iu - _dot(etad, _mv(Gbar[i], etad))
+        g[1] += -2.0 * Om * _dot(Gbe, etad)
+        g[2] += 2.0 * Om * (-_dot(Gxe, etad) + 0.5 * _dot(GGee, etad)) + _dot(etad, _mv(T1, etad))
+        g[3:] += (Om2 * (Gxe - 0.5 * GGee) - 2.0 * Om * _mv(Gpi, ed)
+                  + 2.0 * Om * _mv(T1d, eta) + _mv(Q2, etad))
         GamL[0, 3:] = -GLe
         GamL[1, 2] += uL
-        gamL[0] += -Om2 * uL - etad @ (GL[i] @ etad)
-        gamL[1] += -2.0 * Om * (GLe @ etad)
+        gamL[0] += -Om2 * uL - _dot(etad, _mv(GL[i], etad))
+        gamL[1] += -2.0 * Om * _dot(GLe, etad)
 
     # symmetric completion of the first three rows
     for r in range(3):
         for c in range(r + 1, k):
             Ml[c, r] = Ml[r, c]
     return Ml, g, GamL, gamL
+
+
+@_njit
+def _project(M, f, Zr, zr, ie, Ni, na, Ml, g, GamL, gamL):
+    """Add one link to the chain: ``M += Z^T Ml Z``, ``f -= Z^T (Ml z + g)``; return the next
+    origin's map ``(GamL Z, GamL z + gamL)``.
+
+    ``Z = [Zr; E]``, ``z = [zr; 0]``: the rigid rows ``Zr`` (3, nq) (origin acceleration and
+    Omega'), and the link's elastic rows ``E``, the identity onto its ``Ni`` modal coordinates
+    from index ``ie`` (padded modes map to none).  Only the first ``na`` coordinates move the
+    link; the loops use that structure instead of dense products.
+    """
+    k = Ml.shape[0]
+    nq = Zr.shape[1]
+    W = np.zeros((k, na))                      # Ml Z
+    for a in range(k):
+        for q in range(na):
+            W[a, q] = Ml[a, 0] * Zr[0, q] + Ml[a, 1] * Zr[1, q] + Ml[a, 2] * Zr[2, q]
+        for j in range(Ni):
+            W[a, ie + j] += Ml[a, 3 + j]
+    for p in range(na):
+        for q in range(p, na):
+            v = Zr[0, p] * W[0, q] + Zr[1, p] * W[1, q] + Zr[2, p] * W[2, q]
+            if ie <= p < ie + Ni:
+                v += W[3 + p - ie, q]
+            M[p, q] += v
+            if q != p:
+                M[q, p] += v                   # Ml is symmetric, so is Z^T Ml Z
+    v = np.zeros(k)                            # Ml z + g
+    for a in range(k):
+        v[a] = Ml[a, 0] * zr[0] + Ml[a, 1] * zr[1] + Ml[a, 2] * zr[2] + g[a]
+    for p in range(na):
+        f[p] -= Zr[0, p] * v[0] + Zr[1, p] * v[1] + Zr[2, p] * v[2]
+    for j in range(Ni):
+        f[ie + j] -= v[3 + j]
+    Zn = np.zeros((2, nq))
+    zn = np.zeros(2)
+    for r in range(2):
+        for q in range(na):
+            Zn[r, q] = GamL[r, 0] * Zr[0, q] + GamL[r, 1] * Zr[1, q] + GamL[r, 2] * Zr[2, q]
+        for j in range(Ni):
+            Zn[r, ie + j] += GamL[r, 3 + j]
+        zn[r] = GamL[r, 0] * zr[0] + GamL[r, 1] * zr[1] + GamL[r, 2] * zr[2] + gamL[r]
+    return Zn, zn
 
 
 @_njit
@@ -151,36 +232,30 @@ def mass_force(q, qd, Qext, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, 
         etad = np.zeros(N)
         eta[:Ni] = q[ie:ie + Ni]
         etad[:Ni] = qd[ie:ie + Ni]
-        k = 3 + N
-        Z = np.zeros((k, nq))
-        z = np.zeros(k)
+        Zr = np.zeros((3, nq))   # rigid rows of Z; the elastic rows are the identity on eta_i
+        zr = np.zeros(3)
         c = np.cos(th)
         s = np.sin(th)
         if i == 0:
             # the ground pin does not move; gravity is an acceleration -g of the ground
             ca = np.cos(ang)
             sa = np.sin(ang)
-            z[0] = -(ca * grav[0] + sa * grav[1])
-            z[1] = -(-sa * grav[0] + ca * grav[1])
+            zr[0] = -(ca * grav[0] + sa * grav[1])
+            zr[1] = -(-sa * grav[0] + ca * grav[1])
         else:
-            Z[0] = c * Zp[0] + s * Zp[1]
-            Z[1] = -s * Zp[0] + c * Zp[1]
-            z[0] = c * zp[0] + s * zp[1]
-            z[1] = -s * zp[0] + c * zp[1]
-            Z[2] = Wp
-        Z[2, it] += 1.0
-        for j in range(Ni):
-            Z[3 + j, ie + j] = 1.0
+            Zr[0] = c * Zp[0] + s * Zp[1]
+            Zr[1] = -s * Zp[0] + c * Zp[1]
+            zr[0] = c * zp[0] + s * zp[1]
+            zr[1] = -s * zp[0] + c * zp[1]
+            Zr[2] = Wp
+        Zr[2, it] += 1.0
         Ml, g, GamL, gamL = _link_terms(i, eta, etad, Om, stiff, lin, alpha, hmom, phiL,
                                         Mphi, Gbar, Gx, GL, Gp, GG)
         if i == n - 1 and tip_mass > 0.0:
             Ml += tip_mass * (GamL.T @ GamL)
             g += tip_mass * (GamL.T @ gamL)
-        M += Z.T @ (Ml @ Z)
-        f -= Z.T @ (Ml @ z + g)
-        Zp = GamL @ Z
-        zp = GamL @ z + gamL
-        Wp = Z[2].copy()
+        Zp, zp = _project(M, f, Zr, zr, ie, Ni, off[i + 1], Ml, g, GamL, gamL)
+        Wp = Zr[2].copy()
     return M, f
 
 
