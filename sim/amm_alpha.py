@@ -181,27 +181,32 @@ def advance(k_stop, q, qd, qdd, acc, aux, J, ist, fst, out_idx, Qo, QDo, AUXo,
             ist[I_NOUT] = n_out + 1
 
 
-class CompiledGeneralizedAlpha(GeneralizedAlpha):
-    """:class:`~sim.integrators.GeneralizedAlpha` on an :class:`sim.amm.AMMProblem`, stepped
-    by the compiled loop.
+class CompiledLoop:
+    """Mixin of the compiled integrators: the reference class's contract and validation,
+    on an :class:`sim.amm.AMMProblem` that a compiled loop can run.
 
     Parameters
     ----------
     problem : sim.amm.AMMProblem
         Without joint torques or prescribed joints, on a model with ``backend="numba"``.
-    t_span, q0, qd0, h, rho_inf, alpha_m, alpha_f, beta, gamma, newton_tol, max_newton, \
-dt_out, max_wall_s
-        As for :class:`~sim.integrators.GeneralizedAlpha` (validated by it).
+    t_span, q0, qd0, **options
+        As for the reference integrator (validated by it).
 
     Raises
     ------
     ValueError
-        ``problem`` has a Python callback or a numpy-backend model, or an option is invalid.
+        Naming ``problem`` (not an AMMProblem, or with callbacks), ``backend`` (a
+        numpy-backend model) or the invalid option.
     """
 
     def __init__(self, problem, t_span, q0, qd0, **options):
         self.model = compiled_model(problem)
         super().__init__(problem, t_span, q0, qd0, **options)
+
+
+class CompiledGeneralizedAlpha(CompiledLoop, GeneralizedAlpha):
+    """:class:`~sim.integrators.GeneralizedAlpha` on an :class:`sim.amm.AMMProblem` (see
+    :class:`CompiledLoop`), stepped by the compiled loop; the options are GeneralizedAlpha's."""
 
     def run(self) -> IntegrationResult:
         """Integrate to ``t_end`` or to the first failure; never raises for a failed run."""

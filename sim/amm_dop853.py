@@ -23,7 +23,7 @@ import time
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
-from sim.amm_alpha import compiled_model
+from sim.amm_alpha import CompiledLoop
 from sim.amm_kernel import _njit, accel
 from sim.integrators.base import IntegrationResult, non_finite_message, stopped, wall_limit_message
 from sim.integrators.dop853 import DOP853
@@ -101,6 +101,20 @@ def _combine(Kst, a, s):
 
 
 @_njit
+def _stages(Kst, A, C, first, stop, y0, t, h, nq, K, D, damped, kargs, ist, fst):
+    """Stages ``first .. stop - 1`` of a step of size ``h`` from ``(t, y0)`` into ``Kst``;
+    False (status and time set) at the first non-finite one."""
+    for s in range(first, stop):
+        dy = _combine(Kst, A[s], s) * h
+        Kst[s], ok = _rhs(y0 + dy, nq, K, D, damped, kargs, ist)
+        if not ok:
+            ist[I_STATUS] = BAD_ACCEL
+            fst[F_FAIL_T] = t + C[s] * h
+            return False
+    return True
+
+
+@_njit
 def _dense_value(F, y_old, x):
     """scipy's evaluation of the 7th-order interpolant at ``x = (t - t_old) / h``."""
     y = np.zeros(y_old.size)
@@ -141,13 +155,8 @@ def advance(max_steps, y, f, y_old, Kst, F, ist, fst, t_bound, max_step, rtol, a
             h = t_new - t
             h_abs = abs(h)
             Kst[0] = f
-            for s in range(1, N_STAGES):
-                dy = _combine(Kst, A[s], s) * h
-                Kst[s], ok = _rhs(y + dy, nq, K, D, damped, kargs, ist)
-                if not ok:
-                    ist[I_STATUS] = BAD_ACCEL
-                    fst[F_FAIL_T] = t + C[s] * h
-                    return
+            if not _stages(Kst, A, C, 1, N_STAGES, y, t, h, nq, K, D, damped, kargs, ist, fst):
+                return
             y_new = y + h * _combine(Kst, B, N_STAGES)
             f_new, ok = _rhs(y_new, nq, K, D, damped, kargs, ist)
             if not ok:
@@ -194,13 +203,9 @@ def advance(max_steps, y, f, y_old, Kst, F, ist, fst, t_bound, max_step, rtol, a
                 ys = y.copy()
             else:
                 if ist[I_DENSE] == 0:
-                    for s in range(N_STAGES + 1, Kst.shape[0]):
-                        dy = _combine(Kst, A[s], s) * h
-                        Kst[s], ok = _rhs(y_old + dy, nq, K, D, damped, kargs, ist)
-                        if not ok:
-                            ist[I_STATUS] = BAD_ACCEL
-                            fst[F_FAIL_T] = t + C[s] * h
-                            return
+                    if not _stages(Kst, A, C, N_STAGES + 1, Kst.shape[0], y_old, t, h, nq, K, D,
+                                   damped, kargs, ist, fst):
+                        return
                     delta = y - y_old
                     F[0] = delta
                     F[1] = h * Kst[0] - delta
@@ -215,25 +220,13 @@ def advance(max_steps, y, f, y_old, Kst, F, ist, fst, t_bound, max_step, rtol, a
             ist[I_NOUT] += 1
 
 
-class CompiledDOP853(DOP853):
-    """:class:`~sim.integrators.DOP853` on an :class:`sim.amm.AMMProblem`, stepped by the
-    compiled loop.
-
-    Parameters
-    ----------
-    problem : sim.amm.AMMProblem
-        Without joint torques or prescribed joints, on a model with ``backend="numba"``.
-    t_span, q0, qd0, rtol, atol, max_step, first_step, dt_out, max_wall_s
-        As for :class:`~sim.integrators.DOP853` (validated by it).
-
-    Raises
-    ------
-    ValueError
-        ``problem`` has a Python callback or a numpy-backend model, or an option is invalid.
-    """
+class CompiledDOP853(CompiledLoop, DOP853):
+    """:class:`~sim.integrators.DOP853` on an :class:`sim.amm.AMMProblem` (without
+    callbacks, numba backend: :class:`sim.amm_alpha.CompiledLoop`), stepped by the compiled
+    loop; the options are DOP853's.  ``stats["rejected"]`` counts the rejected steps (the
+    Python driver cannot see scipy's and reports 0)."""
 
     def __init__(self, problem, t_span, q0, qd0, **options):
-        self.model = compiled_model(problem)
         super().__init__(problem, t_span, q0, qd0, **options)
         if self.first_step is not None and self.first_step > self.t_end - self.t0:
             raise ValueError(f"first_step must not exceed the span, got {self.first_step!r}")
