@@ -2,8 +2,8 @@
 
 1. Right-hand side: one evaluation of ``M(q), f(q, q')`` (:mod:`sim.amm_kernel`) compiled by
    numba against the same source run as Python (its per-link helpers compiled either way),
-   for several chain sizes, with and without foreshortening (median of repeated calls from
-   Python, microseconds), and the compiled call inside a compiled loop, as the compiled
+   for several chain sizes, with and without foreshortening (best of five batches of calls
+   from Python, microseconds: on a shared machine interference only adds time), and the compiled call inside a compiled loop, as the compiled
    integrators see it.
 2. The torque-free coast of the issue (2 links, theta_2 = 30 deg, rates 0.5 and -1.0 rad/s,
    4 s, mass-augmented N = 5): DOP853 at several tolerances and generalized-alpha
@@ -21,11 +21,11 @@
    mesh at h = 1.25e-4, whose own error is 1/16 of the 5e-4 row's); the gap column is the
    distance from the finest ANCF run (16 elements, h = 1.25e-4).  A last table reads
    ANCF's cost at each compiled run's time-stepping error off the ANCF rows (log-log
-   interpolation in the error; cost ~ 1/h, error ~ h^2 for both).  Wall times are the
-   best of three runs.
+   interpolation in the error, none outside the errors ANCF reached).  Wall times of the
+   coast and matched tables are the best of five runs (the machine is shared).
 
 Prints markdown tables; writes ``results/bench_amm.csv`` and ``results/bench_amm.md``.
-Machine: 2 cores.  Takes two to three minutes.
+Machine: 2 cores.  Takes about two minutes.
 
 Run:  PYTHONPATH=. python benchmarks/bench_amm.py
 """
@@ -49,7 +49,7 @@ OUT = Path(__file__).resolve().parent / "results"
 COAST = dict(rates=[0.5, -1.0], duration=4.0, dt_out=1e-2)
 STEPS = (2e-3, 1e-3, 5e-4)
 ANCF_REF_STEP = 1.25e-4
-REPEATS = 3
+REPEATS = 5
 
 
 @numba.njit(cache=True)
@@ -75,7 +75,7 @@ def kernel_cost(model: AMMModel, calls: int) -> dict:
             for _ in range(calls):
                 fn()
             reps.append((time.perf_counter() - t0) / calls)
-        out[name] = 1e6 * float(np.median(reps))
+        out[name] = 1e6 * float(np.min(reps))
     # as the compiled loops see it: no call from Python
     _repeat_mass_force(1, q0, qd0, Q, model._args)
     reps = []
@@ -83,7 +83,7 @@ def kernel_cost(model: AMMModel, calls: int) -> dict:
         t0 = time.perf_counter()
         _repeat_mass_force(calls, q0, qd0, Q, model._args)
         reps.append((time.perf_counter() - t0) / calls)
-    out["in_loop"] = 1e6 * float(np.median(reps))
+    out["in_loop"] = 1e6 * float(np.min(reps))
     return out
 
 
