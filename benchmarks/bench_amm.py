@@ -15,17 +15,17 @@
    samples.  Exudyn ANCF (16 elements, h = 1e-3) on the same coast for scale; its "tip
    error" is the model gap, not a discretisation error.
 3. Matched accuracy: the stiffened coast (ANCF has geometric stiffening built in) with the
-   compiled loops against Exudyn ANCF at 8 and 16 elements per link, all at
-   h = 2e-3, 1e-3, 5e-4.  Each model's time-stepping error is the distance of its tip
-   trajectory from the same model at a tight step (AMM: DOP853 rtol 1e-13; ANCF: the same
-   mesh at h = 1.25e-4, whose own error is 1/16 of the 5e-4 row's); the gap column is the
-   distance from the finest ANCF run (16 elements, h = 1.25e-4).  A last table reads
+   compiled loops (h = 2e-3, 1e-3, 5e-4; DOP853) against Exudyn ANCF at 8 and 16 elements
+   per link (h = 2e-3 ... 2.5e-4).  Each model's time-stepping error is the distance of its
+   tip trajectory from the same model at a tight step (AMM: DOP853 rtol 1e-13; ANCF: the
+   same mesh at h = 6.25e-5, whose own error is 1/16 of the 2.5e-4 row's); the gap column
+   is the distance from the finest ANCF run (16 elements, h = 6.25e-5).  A last table reads
    ANCF's cost at each compiled run's time-stepping error off the ANCF rows (log-log
    interpolation in the error, none outside the errors ANCF reached).  Wall times of the
    coast and matched tables are the best of five runs (the machine is shared).
 
 Prints markdown tables; writes ``results/bench_amm.csv`` and ``results/bench_amm.md``.
-Machine: 2 cores.  Takes about two minutes.
+Machine: 2 cores.  Takes two to three minutes.
 
 Run:  PYTHONPATH=. python benchmarks/bench_amm.py
 """
@@ -48,7 +48,8 @@ from truth.chain import Chain
 OUT = Path(__file__).resolve().parent / "results"
 COAST = dict(rates=[0.5, -1.0], duration=4.0, dt_out=1e-2)
 STEPS = (2e-3, 1e-3, 5e-4)
-ANCF_REF_STEP = 1.25e-4
+ANCF_REF_STEP = 6.25e-5
+ANCF_STEPS = STEPS + (2.5e-4,)  # one more, so the range of errors covers the AMM rows'
 REPEATS = 5
 
 
@@ -186,7 +187,7 @@ def matched_table():
         cp = best_of(lambda: simulate(ch, rtol=rtol, **amm))
         add(f"AMM N=5 stiffened, compiled DOP853 rtol={rtol:g}", cp, amm_ref, py.stats["wall_s"])
     for el in (8, 16):
-        for step in STEPS:
+        for step in ANCF_STEPS:
             a = best_of(lambda: exudyn_ancf.simulate(ch, elements=el, step=step, **COAST))
             add(f"Exudyn ANCF {el} el. h={step:g}", a, ancf_ref[el])
     return rows
