@@ -2,8 +2,10 @@
 
 Method
 ------
-1. Each signal channel is detrended (a least-squares line removed) and multiplied by a
-   window; the power spectra of all channels, each normalised by its own peak, are summed
+1. Each signal channel is detrended (a least-squares polynomial removed: a line by
+   default; degree 3 or so for histories whose rigid motion is not uniform, such as a
+   slowly articulating chain's tip, whose curvature would otherwise leak into the lowest
+   modes) and multiplied by a window; the power spectra of all channels, each normalised by its own peak, are summed
    into one detection spectrum (zero-padded FFT).  Candidate peaks are its local maxima that
    stand out of the noise floor and of the window's side lobes.
 2. Each candidate is refined on the channel where it is strongest, by maximising the
@@ -108,12 +110,30 @@ def _check_signals(t, signals):
     return t, x, float(dt.mean())
 
 
-def _detrend(x):
-    n = x.shape[0]
-    s = np.linspace(-1.0, 1.0, n)
-    A = np.stack([np.ones(n), s], axis=1)
+#: Highest polynomial degree :func:`find_peaks` removes (a Legendre basis keeps the fit
+#: well conditioned; beyond this it would eat into the lowest bins searched).
+MAX_DETREND = 8
+
+
+def _check_detrend(detrend):
+    if isinstance(detrend, bool) or not isinstance(detrend, (int, np.integer)) \
+            or not 0 <= detrend <= MAX_DETREND:
+        raise ValueError(f"detrend must be a polynomial degree 0..{MAX_DETREND}, got {detrend!r}")
+    return int(detrend)
+
+
+def _detrend(x, degree: int = 1):
+    """x minus its least-squares polynomial of ``degree`` in time (Legendre basis)."""
+    s = np.linspace(-1.0, 1.0, x.shape[0])
+    A = np.polynomial.legendre.legvander(s, degree)
     coef, *_ = np.linalg.lstsq(A, x, rcond=None)
     return x - A @ coef
+
+
+def _lowest_bin(detrend: int) -> float:
+    """Lowest frequency searched, in bins: what a degree-d fit removes (about d/2 cycles
+    per window) and the window's main lobe about zero leave no peak below it."""
+    return max(4.0, 0.5 * detrend + 3.0)
 
 
 def _window(name, n):
@@ -122,13 +142,13 @@ def _window(name, n):
     return get_window(WINDOWS[name][0], n, fftbins=False)
 
 
-def spectrum(t, signals, window: str = "hann", pad: int = 8) -> Spectrum:
+def spectrum(t, signals, window: str = "hann", pad: int = 8, detrend: int = 1) -> Spectrum:
     """Windowed single-sided amplitude spectrum of each channel (a sinusoid of amplitude A
-    reads A at its peak)."""
+    reads A at its peak), after removing a polynomial of degree ``detrend``."""
     t, x, dt = _check_signals(t, signals)
     n = x.shape[0]
     w = _window(window, n)
-    xw = _detrend(x) * w[:, None]
+    xw = _detrend(x, _check_detrend(detrend)) * w[:, None]
     nfft = int(2 ** np.ceil(np.log2(n * max(pad, 1))))
     X = np.fft.rfft(xw, nfft, axis=0)
     amp = 2.0 * np.abs(X) / w.sum()
@@ -176,7 +196,10 @@ def _refine(xw, wsum, dt, omega0, half_width):
 def _detection(spec, band):
     """Per-channel peak-normalised power, its sum over channels, and the floor of the sum."""
     P = spec.amplitude ** 2
-    P = P / np.maximum(P.max(axis=0, keepdims=True), 1e-300)
+    # each channel by its own largest peak in the band: what detrending leaves below the
+    # band (a slow articulation's residue) must not shrink a channel's weight
+    top = P[band].max(axis=0, keepdims=True) if band.any() else P.max(axis=0, keepdims=True)
+    P = P / np.maximum(top, 1e-300)
     S = P.sum(axis=1)
     floor = np.median(S[band]) if band.any() else 0.0
     floor = max(floor, S.max() * WINDOWS["blackmanharris"][3] ** 2)
@@ -200,7 +223,8 @@ def _local_maxima(S, om, band, threshold, existing, min_sep, max_count):
 
 
 def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
-               omega_max: float | None = None, min_snr: float = 100.0) -> list[Peak]:
+               omega_max: float | None = None, min_snr: float = 100.0,
+               detrend: int = 1) -> list[Peak]:
     """Identify the frequencies present in ``signals`` (see the module docstring).
 
     Parameters
@@ -213,9 +237,14 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
         At most this many peaks, the strongest first, returned in ascending frequency.
     omega_min, omega_max : float
         Search band (rad/s); default (4 bins, Nyquist): below 4 bins lies what detrending
-        leaves of slow drifts and decays.
+        leaves of slow drifts and decays (``max(4, detrend/2 + 3)`` bins for a higher
+        ``detrend``).
     min_snr : float
         Minimum peak power over the noise floor / side-lobe level for a detection.
+    detrend : int
+        Degree of the least-squares polynomial removed from every channel first (0..8):
+        1 (a line) for a response about rest, about 3 where a large smooth motion (a
+        slow articulation) underlies the vibration.
 
     Returns
     -------
@@ -224,12 +253,13 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
     t, x, dt = _check_signals(t, signals)
     if max_peaks < 1:
         raise ValueError(f"max_peaks must be >= 1, got {max_peaks}")
+    detrend = _check_detrend(detrend)
     n, ns = x.shape
     T = n * dt
     bin_w = 2 * np.pi / T
     nyq = np.pi / dt
     omega_max = nyq if omega_max is None else min(float(omega_max), nyq)
-    xd = _detrend(x)
+    xd = _detrend(x, detrend)
     scale = np.max(np.abs(xd), axis=0)
     scale[scale == 0] = 1.0
     xd = xd / scale
@@ -239,7 +269,7 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
     # (a local maximum each) are screened out by their known envelope.
     spec = spectrum(t, xd, window="blackmanharris")
     om = spec.omega
-    band = (om >= max(omega_min, 4.0 * bin_w)) & (om <= omega_max)  # skip the detrend residue
+    band = (om >= max(omega_min, _lowest_bin(detrend) * bin_w)) & (om <= omega_max)  # skip the detrend residue
     P, S, floor = _detection(spec, band)
     kept = _local_maxima(S, om, band, min_snr * floor, [], 2.0 * bin_w, max_peaks)
     if len(kept) < max_peaks:
@@ -350,28 +380,55 @@ def match_peaks(peaks, truth, rtol: float = 0.05) -> Match:
 
 @dataclass(frozen=True)
 class ShortTimePeaks:
-    """Peaks of successive windows of a history: ``t_mid[w]`` and ``peaks[w]`` per window."""
+    """Peaks of successive windows of a history: ``t_mid[w]`` and ``peaks[w]`` per window;
+    window w holds samples ``start_index[w] : start_index[w] + samples``."""
 
     t_mid: np.ndarray
     t_start: np.ndarray
     window_length: float
     peaks: tuple
+    start_index: np.ndarray = field(default=None)
+    samples: int = 0
 
 
-def short_time_peaks(t, signals, window_length: float, hop: float | None = None,
-                     **kwargs) -> ShortTimePeaks:
-    """:func:`find_peaks` on successive windows of length ``window_length`` (s), ``hop`` apart
-    (default half a window)."""
-    t, x, dt = _check_signals(t, signals)
+def window_starts(t, window_length: float, hop: float | None = None) -> tuple[np.ndarray, int]:
+    """First sample of each window and the samples per window, as :func:`short_time_peaks`
+    cuts a uniformly sampled ``t`` (hop: default half a window)."""
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"t must be a 1-d array of at least 2 samples, got shape {t.shape}")
+    dt = (t[-1] - t[0]) / (t.size - 1)
     T = t[-1] - t[0]
     if not (window_length > 0 and window_length <= T + dt):
         raise ValueError(f"window_length must be in (0, {T:g}] s, got {window_length!r}")
     hop = 0.5 * window_length if hop is None else float(hop)
-    if hop <= 0:
+    if not hop > 0:
         raise ValueError(f"hop must be > 0 s, got {hop!r}")
     m = int(round(window_length / dt))
     step = max(int(round(hop / dt)), 1)
-    starts = np.arange(0, x.shape[0] - m + 1, step)
-    peaks = tuple(find_peaks(t[s:s + m], x[s:s + m], **kwargs) for s in starts)
+    return np.arange(0, t.size - m + 1, step), m
+
+
+def short_time_peaks(t, signals, window_length: float, hop: float | None = None,
+                     omega_max=None, **kwargs) -> ShortTimePeaks:
+    """:func:`find_peaks` on successive windows of length ``window_length`` (s), ``hop`` apart
+    (default half a window).
+
+    ``omega_max`` may be one bound for every window or one per window (a sequence as long
+    as :func:`window_starts` gives windows), for a band that follows a drifting spectrum;
+    the other keyword arguments go to :func:`find_peaks` unchanged.
+    """
+    t, x, dt = _check_signals(t, signals)
+    starts, m = window_starts(t, window_length, hop)
+    if omega_max is None or np.ndim(omega_max) == 0:
+        bounds = np.full(starts.size, np.nan if omega_max is None else float(omega_max))
+    else:
+        bounds = np.asarray(omega_max, dtype=float).ravel()
+    if bounds.shape != starts.shape:
+        raise ValueError(f"omega_max must be one number or one per window ({starts.size}), "
+                         f"got {bounds.size}")
+    peaks = tuple(find_peaks(t[s:s + m], x[s:s + m],
+                             omega_max=None if np.isnan(b) else float(b), **kwargs)
+                  for s, b in zip(starts, bounds))
     return ShortTimePeaks(t_mid=t[starts] + 0.5 * m * dt, t_start=t[starts], window_length=m * dt,
-                          peaks=peaks)
+                          peaks=peaks, start_index=starts, samples=m)

@@ -101,3 +101,50 @@ def initial_state(chain: Chain, x_per_link, theta1: float = 0.0, rates=None,
         v_origin = v_origin + omegas[i] * perp(tip_rel)
         origin = origin + tip_rel
     return out
+
+
+def rigid_inertia(chain: Chain) -> np.ndarray:
+    """Joint-space inertia of the undeformed chain at its reference angles.
+
+    ``T = 1/2 r^T M r`` for joint rates ``r = (theta_1', ..., theta_n')`` of the rigid coast
+    above (inboard joint fixed in the ground).  A point p of link i moves at
+    ``sum_{j <= i} theta_j' z x (p - o_j)``, o_j the location of joint j; the links' mass
+    is integrated by a 2-point Gauss rule, exact for the quadratic integrand, and the tip
+    mass sits at the outboard end.  Row 0 of ``M r`` is the angular momentum about the
+    inboard joint (theta_1 turns the whole chain about it).
+
+    Returns
+    -------
+    ndarray (n, n), symmetric positive definite.
+    """
+    angles = np.asarray(chain.absolute_angles)
+    n = chain.n
+    g = np.array([-1.0, 1.0]) / np.sqrt(3.0)
+    joints = [np.zeros(2)]
+    pts, masses = [], []
+    for i, lk in enumerate(chain.links):
+        e = np.array([np.cos(angles[i]), np.sin(angles[i])])
+        for xi in 0.5 * (g + 1.0):
+            pts.append((i, joints[-1] + xi * lk.length * e))
+            masses.append(0.5 * lk.mass)
+        joints.append(joints[-1] + lk.length * e)
+    if chain.tip_mass > 0.0:
+        pts.append((n - 1, joints[-1]))
+        masses.append(chain.tip_mass)
+    M = np.zeros((n, n))
+    for (i, p), m in zip(pts, masses):
+        J = np.zeros((2, n))
+        for j in range(i + 1):
+            d = p - joints[j]
+            J[:, j] = (-d[1], d[0])
+        M += m * J.T @ J
+    return M
+
+
+def zero_momentum_rates(chain: Chain, rates) -> np.ndarray:
+    """``rates`` with theta_1' replaced so that the rigid coast has no angular momentum about
+    the inboard joint: the chain then articulates without turning as a whole."""
+    r = _check_rates(chain, rates).copy()
+    M = rigid_inertia(chain)
+    r[0] = -(M[0, 1:] @ r[1:]) / M[0, 0]
+    return r
