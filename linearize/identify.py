@@ -20,13 +20,18 @@ Method
    three standard deviations of the noise (Cramer-Rao bound for a sinusoid in white noise,
    with the window's noise-variance factor), plus a round-off floor.
 
+A weakly nonlinear response (and a nonlinear read-out: the tip moves along a link by the
+second-order foreshortening) also rings at harmonics and sums or differences of its mode
+frequencies.  :func:`mark_combinations` flags a peak as such when it lies, within the
+uncertainties, on ``m f_a + n f_b`` (|m| + |n| <= 2) of two much stronger peaks.
+
 Peaks are matched to truth frequencies one-to-one by :func:`match_peaks`: the pairing
 that minimises the summed |log(peak/truth)|, pairs farther apart than ``rtol`` left
 unmatched (``scipy.optimize.linear_sum_assignment``).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment, minimize_scalar
@@ -62,6 +67,10 @@ class Peak:
         Peak power over the noise floor (ratio, not dB).
     window : str
         Which window's estimate is reported.
+    combination : str
+        Empty, or which stronger peaks this one is a harmonic or combination tone of
+        (:func:`mark_combinations`), e.g. ``"2 f0"`` or ``"f0 + f1"`` (indices into the
+        list it was marked in).
     """
 
     frequency: float
@@ -70,11 +79,12 @@ class Peak:
     channel: int
     snr: float
     window: str
+    combination: str = ""
 
     def to_dict(self) -> dict:
         return {"frequency_rad_s": self.frequency, "uncertainty_rad_s": self.uncertainty,
                 "amplitude": self.amplitude, "channel": self.channel, "snr": self.snr,
-                "window": self.window}
+                "window": self.window, "combination": self.combination}
 
 
 @dataclass(frozen=True)
@@ -334,6 +344,60 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
                           amplitude=float(amp[j] * scale[chans[j]]), channel=chans[j],
                           snr=float(snrs[j]), window=use[j]))
     return peaks
+
+
+#: A combination tone is at least this much weaker (detection power) than both its parents.
+COMBINATION_POWER_RATIO = 1e-2
+
+
+def mark_combinations(peaks, max_order: int = 2,
+                      power_ratio: float = COMBINATION_POWER_RATIO) -> list[Peak]:
+    """Flag harmonics and combination tones of stronger peaks (``Peak.combination``).
+
+    Peak j is flagged when ``|f_j - (m f_a + n f_b)| <= 3 (u_j + |m| u_a + |n| u_b)`` (u the
+    uncertainties) for integers with ``2 <= |m| + |n| <= max_order`` and parents a, b (a = b
+    allowed) each stronger than peak j by ``1 / power_ratio`` in detection power (``snr``):
+    the frequency of a tone driven by the nonlinearity is exactly that combination, and its
+    power is the product of its parents' times a small coefficient.
+
+    Returns
+    -------
+    list of Peak, in the order given, flagged ones with ``combination`` set.
+    """
+    if isinstance(max_order, bool) or not isinstance(max_order, (int, np.integer)) or max_order < 2:
+        raise ValueError(f"max_order must be an integer >= 2, got {max_order!r}")
+    out = list(peaks)
+    f = np.array([p.frequency for p in out])
+    u = np.array([p.uncertainty for p in out])
+    snr = np.array([p.snr for p in out])
+    r = range(-max_order, max_order + 1)
+    terms = [(m, n) for m in r for n in r if 2 <= abs(m) + abs(n) <= max_order]
+    for j in np.argsort(-snr) if f.size else []:
+        parents = np.nonzero(snr * power_ratio >= snr[j])[0]
+        best = None
+        for a in parents:
+            for b in parents:
+                if b < a:
+                    continue
+                for m, n in terms:
+                    if a == b and n != 0:
+                        continue  # m f_a + n f_a is (m + n) f_a: one term covers it
+                    g = m * f[a] + n * f[b]
+                    tol = 3.0 * (u[j] + abs(m) * u[a] + abs(n) * u[b])
+                    if g > 0 and abs(f[j] - g) <= tol and (best is None or abs(f[j] - g) < best[0]):
+                        best = (abs(f[j] - g), _combination_label(m, a, n, b))
+        if best is not None:
+            out[j] = replace(out[j], combination=best[1])
+    return out
+
+
+def _combination_label(m, a, n, b) -> str:
+    # the positive term first: "2 f0", "f0 + f1", "f1 - f0"
+    (c1, i1), (c2, i2) = sorted(((m, a), (n, b)), key=lambda ci: -ci[0])
+    text = ("" if abs(c1) == 1 else f"{abs(c1)} ") + f"f{i1}"
+    if c2:
+        text += (" + " if c2 > 0 else " - ") + ("" if abs(c2) == 1 else f"{abs(c2)} ") + f"f{i2}"
+    return text
 
 
 @dataclass(frozen=True)

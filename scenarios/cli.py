@@ -10,13 +10,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
-import math
 import sys
 
 from scenarios import __version__
+from scenarios.reporting import jsonable as _jsonable
 
 #: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS = ("demo", "truth", "linearize", "simulate")
+COMMANDS = ("demo", "truth", "linearize", "simulate", "scene")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -25,19 +25,6 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):  # noqa: D401 - argparse API
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(2)
-
-
-def _jsonable(x):
-    """Replace non-finite floats by None so that the output is strict JSON."""
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if hasattr(x, "tolist"):
-        return _jsonable(x.tolist())
-    return x
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,247 @@
+"""Scene: the free response of a chain about a fixed reference angle.
+
+The chain starts at rest at its reference angles, each link bent by the shared initial
+shape (:mod:`sim.initial`, amplitude A, default 1e-4 of the chain length), and vibrates
+torque-free.  The shape ``xi^2 (3 - xi)/2`` on every link excites the lowest ten modes well
+enough at every angle from 0 to 90 deg (its weakest of the first four, at 90 deg, still
+stands ~1e8 above the noise floor in power), so no richer excitation is used.
+
+The peaks of the tip (x, y), joint-angle and modal signals (:mod:`linearize.response`) are
+compared with
+
+* the exact chain (:func:`truth.solve.natural_frequencies`): the whole error;
+* the model's own linearization at rest: the identification, integrator and amplitude
+  errors;
+* that linearization mapped through the integrator (a fixed-step generalized-alpha run
+  rings omega at a known lower frequency): the identification and amplitude errors alone.
+
+With ``amplitude_factors`` the run is repeated at larger amplitudes and the frequency
+shift's exponent fitted (:func:`linearize.response.amplitude_study`).
+
+Run it: ``flexchain scene fixed-angle --model ancf --theta-deg 90 --elements 8 --out out/fixed``
+(or ``python -m scenarios.fixed_angle ...`` with the same options).  Writes the history
+(npz, csv, json), ``history.png`` (time histories), ``spectrum.png`` (spectra with truth and
+linearized lines), ``peaks.csv`` and ``fixed_angle.json``.
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from linearize.identify import spectrum
+from linearize.response import (DEFAULT_DETREND, AmplitudeFit, Identification, amplitude_study,
+                                identify, integrator_frequencies, response_signals)
+from scenarios import reporting
+from scenarios.models import SceneModel, scene_model
+from sim.history import TimeHistory
+from sim.initial import default_amplitude
+from truth.chain import Chain
+from truth.solve import natural_frequencies
+
+#: Simulated time of the scene (s) unless told otherwise.
+DEFAULT_DURATION = 10.0
+#: Frequencies compared.
+DEFAULT_COUNT = 4
+
+
+@dataclass
+class FixedAngleResult:
+    """What the fixed-angle scene measured.
+
+    Attributes
+    ----------
+    chain : Chain
+    model : dict
+        The model's settings.
+    history : TimeHistory
+    identification : Identification
+    truth, linearized, discrete : ndarray (count,)
+        Exact-chain frequencies, the model's own, and those mapped through the integrator.
+    amplitude : float
+        The run's amplitude A (m).
+    amplitude_fit : AmplitudeFit or None
+    wall_s : dict
+        Wall time of the run, the linearization and the identification (s).
+    files : dict
+    """
+
+    chain: Chain
+    model: dict
+    history: TimeHistory
+    identification: Identification
+    truth: np.ndarray
+    linearized: np.ndarray
+    discrete: np.ndarray
+    amplitude: float
+    amplitude_fit: AmplitudeFit | None = None
+    wall_s: dict = field(default_factory=dict)
+    files: dict = field(default_factory=dict)
+
+    def rows(self) -> list[dict]:
+        """One row per compared frequency (CSV)."""
+        idf = self.identification
+        out = []
+        for k in range(len(self.truth)):
+            p = idf.truth.peak[k]
+            pf = np.nan if p is None else p.frequency
+            out.append({"mode": k + 1, "truth_rad_s": self.truth[k],
+                        "linearized_rad_s": self.linearized[k], "discrete_rad_s": self.discrete[k],
+                        "peak_rad_s": pf, "uncertainty_rad_s": np.nan if p is None else p.uncertainty,
+                        "channel": "" if p is None else idf.signals[p.channel],
+                        "error_vs_truth": (pf - self.truth[k]) / self.truth[k],
+                        "error_vs_linearized": (pf - self.linearized[k]) / self.linearized[k],
+                        "error_vs_discrete": (pf - self.discrete[k]) / self.discrete[k],
+                        "linearized_vs_truth": (self.linearized[k] - self.truth[k]) / self.truth[k]})
+        return out
+
+    def to_dict(self) -> dict:
+        d = {"scene": "fixed-angle", "chain": self.chain.to_dict(), "model": dict(self.model),
+             "amplitude_m": self.amplitude, "status": self.history.status,
+             "duration_s": float(self.history.t[-1] - self.history.t[0]) if len(self.history.t) else 0.0,
+             "energy_drift": self.history.energy_drift(),
+             "peaks_rad_s": self.identification.peaks_rad_s,
+             "truth_rad_s": self.truth.tolist(), "linearized_rad_s": self.linearized.tolist(),
+             "discrete_rad_s": self.discrete.tolist(), "table": self.rows(),
+             "identification": self.identification.to_dict(), "wall_s": dict(self.wall_s),
+             "files": dict(self.files)}
+        if self.amplitude_fit is not None:
+            d["amplitude_effect"] = self.amplitude_fit.to_dict(self.amplitude)
+        return d
+
+    def text(self) -> str:
+        ch = self.chain
+        lines = [f"# fixed angle: {self.history.model} {ch.n}-link {ch.ends}, theta = "
+                 f"[{', '.join(f'{np.degrees(t):g}' for t in ch.theta)}] deg, A = {self.amplitude:.3g} m, "
+                 f"{self.to_dict()['duration_s']:g} s: {self.history.status}",
+                 "# settings: " + "; ".join(f"{k} = {v}" for k, v in self.model.items()),
+                 f"# bin width {self.identification.bin_width:.4g} rad/s; errors relative; "
+                 "discrete = linearized as the integrator rings it",
+                 f"{'k':>2} {'truth':>12} {'linearized':>12} {'peak':>12} {'+-':>9} "
+                 f"{'vs truth':>10} {'vs lin':>10} {'vs discr':>10}"]
+        for r in self.rows():
+            lines.append(f"{r['mode']:>2} {r['truth_rad_s']:>12.6f} {r['linearized_rad_s']:>12.6f} "
+                         f"{reporting.fmt(r['peak_rad_s'], '>12.6f')} "
+                         f"{reporting.fmt(r['uncertainty_rad_s'], '>9.2e')} "
+                         f"{reporting.fmt(r['error_vs_truth'], '>10.2e')} "
+                         f"{reporting.fmt(r['error_vs_linearized'], '>10.2e')} "
+                         f"{reporting.fmt(r['error_vs_discrete'], '>10.2e')}")
+        if self.amplitude_fit is not None:
+            f = self.amplitude_fit
+            lines.append(f"# amplitude effect: shift ~ A^{f.exponent:.3f} (per mode "
+                         f"{', '.join(reporting.fmt(p, '.3f') for p in f.exponent_per_mode)}); "
+                         f"predicted at A = {self.amplitude:.3g} m: "
+                         f"{', '.join(reporting.fmt(s, '.1e') for s in f.predicted(self.amplitude))}")
+        if self.files:
+            lines.append(f"# wrote {', '.join(self.files.values())}")
+        return "\n".join(lines)
+
+
+def run(chain: Chain, model: SceneModel | str = "ancf", *, duration: float = DEFAULT_DURATION,
+        amplitude: float | None = None, count: int = DEFAULT_COUNT, amplitude_factors=(),
+        out: str | None = None) -> FixedAngleResult:
+    """Run the fixed-angle scene.
+
+    Parameters
+    ----------
+    chain : Chain
+        Its reference angles are the fixed angles.
+    model : SceneModel or str
+        A bound model (:func:`scenarios.models.scene_model`) or a model name with default options.
+    duration : float
+        Simulated time (s); the bin width is 2 pi / duration.
+    amplitude : float, optional
+        Initial bend A (m); default 1e-4 of the chain length.
+    count : int
+        Frequencies compared.
+    amplitude_factors : sequence of float
+        Empty, or at least two factors > 1: rerun at these multiples of A and fit the
+        exponent of the frequency shift.
+    out : str, optional
+        Directory for the files (see the module docstring).
+
+    Returns
+    -------
+    FixedAngleResult
+    """
+    model = scene_model(model) if isinstance(model, str) else model
+    A = default_amplitude(chain) if amplitude is None else float(amplitude)
+    truth = natural_frequencies(chain, count=count + 1).frequencies
+    t0 = time.perf_counter()
+    lin = model.linearized(chain, count)
+    t1 = time.perf_counter()
+    hist = model.simulate(chain, duration=duration, amplitude=A)
+    t2 = time.perf_counter()
+    idf = identify(hist, count, truth=truth, linearized=lin)
+    t3 = time.perf_counter()
+    fit = None
+    if len(amplitude_factors):
+        def errors_at(a):
+            h = model.simulate(chain, duration=duration, amplitude=a)
+            return identify(h, count, truth=truth).truth.relative_error
+        fit = amplitude_study(errors_at, A, idf.truth.relative_error, amplitude_factors)
+    disc = integrator_frequencies(lin, hist.settings)
+    res = FixedAngleResult(chain=chain, model=model.settings(), history=hist, identification=idf,
+                           truth=truth[:count], linearized=lin[:count], discrete=disc[:count],
+                           amplitude=A, amplitude_fit=fit,
+                           wall_s={"linearize": t1 - t0, "simulate": t2 - t1, "identify": t3 - t2,
+                                   "amplitude_study": time.perf_counter() - t3 if fit else 0.0})
+    if out:
+        res.files = write(res, out)
+    return res
+
+
+def plot_spectrum(res: FixedAngleResult, path: str) -> str:
+    """Spectra of every channel (log scale), truth (dashed) and linearized (dotted) lines,
+    identified peaks marked."""
+    plt = reporting.pyplot()
+    t, x, names = response_signals(res.history)
+    spec = spectrum(t, x, window="blackmanharris", detrend=DEFAULT_DETREND)
+    top = 1.3 * res.truth[-1]
+    sel = spec.omega <= top
+    fig, ax = plt.subplots(figsize=(9, 4.8))
+    for j, name in enumerate(names):
+        a = spec.amplitude[sel, j]
+        ax.semilogy(spec.omega[sel], a / max(a.max(), 1e-300), lw=0.7, label=name)
+    for k, (w, lw_) in enumerate(zip(res.truth, res.linearized)):
+        ax.axvline(w, color="k", ls="--", lw=0.8, label="truth" if k == 0 else None)
+        ax.axvline(lw_, color="r", ls=":", lw=0.8, label=f"{res.history.model} linearized" if k == 0 else None)
+    for p in res.identification.peaks:
+        if p.frequency <= top:
+            ax.plot(p.frequency, 1.5, "v", color="C3", ms=5)
+    ax.set_xlabel("omega (rad/s)")
+    ax.set_ylabel("amplitude / channel max (Blackman-Harris)")
+    ax.set_ylim(1e-9, 3.0)
+    ax.legend(fontsize=7, ncol=3, loc="lower right")
+    ch = res.chain
+    ax.set_title(f"{res.history.model}: {ch.n}-link {ch.ends}, theta = "
+                 f"{[round(float(np.degrees(v)), 3) for v in ch.theta]} deg, "
+                 f"bin {res.identification.bin_width:.3g} rad/s", fontsize=9)
+    fig.tight_layout()
+    return reporting.save_figure(fig, path)
+
+
+def write(res: FixedAngleResult, out: str) -> dict:
+    """History files, plots, peaks table and JSON summary into ``out``."""
+    files = {f"history_{k}": v for k, v in res.history.save(out).items()}
+    files["history_png"] = res.history.plot(os.path.join(out, "history.png"))
+    files["spectrum_png"] = plot_spectrum(res, os.path.join(out, "spectrum.png"))
+    files["peaks_csv"] = reporting.write_csv(res.rows(), os.path.join(out, "peaks.csv"))
+    path = os.path.join(out, "fixed_angle.json")
+    files["json"] = path
+    res.files = files
+    reporting.write_json(res.to_dict(), path)
+    return files
+
+
+def main(argv=None) -> int:
+    """``python -m scenarios.fixed_angle ...`` = ``flexchain scene fixed-angle ...``."""
+    from scenarios.cli import main as cli_main
+    import sys
+    return cli_main(["scene", "fixed-angle", *(sys.argv[1:] if argv is None else argv)])
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
