@@ -166,6 +166,19 @@ def spectrum(t, signals, window: str = "hann", pad: int = 8, detrend: int = 1) -
     return Spectrum(omega=omega, amplitude=amp, window=window, duration=n * dt, dt=dt)
 
 
+def window_mean(x, window: str = "blackmanharris") -> np.ndarray:
+    """Mean of ``x`` (along axis 0) weighted by ``window``.
+
+    The weighted mean of a sinusoid at k >= 4 bins is below the window's side lobes
+    (-92 dB for Blackman-Harris) of its amplitude, where a plain mean keeps up to
+    ~1/(pi k) of it: the mean configuration of a vibrating chain, read this way, is free of
+    the vibration.
+    """
+    x = np.asarray(x, dtype=float)
+    w = _window(window, x.shape[0])
+    return np.tensordot(w, x, axes=(0, 0)) / w.sum()
+
+
 def _refine(xw, wsum, dt, omega0, half_width):
     """Maximise |DTFT(xw)|^2 within omega0 +- half_width; returns (omega, amplitude).
 

@@ -15,6 +15,11 @@ Three comparisons keep the sources of error apart:
   linear model integrated with that method and step rings at, so that what is left is the
   identification error and the amplitude effect alone.
 
+Mean angles: the reference angles a history vibrates about are its joint angles' mean with
+the Blackman-Harris window's weights (:func:`measured_angles`), free of the vibration (a
+plain mean over T keeps ~A/(omega T) of it, which moves the truth there by ~1e-6 at
+A/L = 1e-3) and weighted in time as the peak estimates are.
+
 Search band: peaks are looked for below the geometric mean of the last truth frequency
 compared and the next one, so the next mode is never found nor matched in its place.
 Harmonics and combination tones of stronger peaks (the tip's second-order foreshortening
@@ -30,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from linearize.identify import (Match, find_peaks, mark_combinations, match_peaks, short_time_peaks,
-                               window_starts)
+                               window_mean, window_starts)
 from sim.history import TimeHistory
 from truth.solve import natural_frequencies, sweep
 
@@ -85,6 +90,15 @@ def response_signals(hist: TimeHistory, kinds=SIGNAL_KINDS):
     return np.asarray(hist.t, dtype=float), np.column_stack(cols), names
 
 
+def measured_angles(hist: TimeHistory, start: int = 0, stop: int | None = None) -> np.ndarray:
+    """Window-weighted mean of the reference angles theta_2..theta_n over samples
+    ``start:stop`` of ``hist`` (rad); see the module docstring."""
+    ref = np.asarray(hist.joint_angles, dtype=float)[start:stop, 1:]
+    if ref.shape[1] == 0:
+        raise ValueError("hist: a single link has no reference angles")
+    return window_mean(ref)
+
+
 def generalized_alpha_frequencies(omega, step: float, rho_inf: float = 1.0) -> np.ndarray:
     """Frequencies at which generalized-alpha rings a linear oscillator of frequency ``omega``.
 
@@ -97,7 +111,7 @@ def generalized_alpha_frequencies(omega, step: float, rho_inf: float = 1.0) -> n
     1e-7 (h = 1e-3) and 1e-5 (h = 5e-3, rho_inf 0.5..1) where the unmapped frequencies are
     2.5e-4..8e-3 away.  NaN where the principal roots are real (no oscillation).
     """
-    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    w = np.atleast_1d(np.asarray(omega, dtype=float)).ravel()
     h, rho = float(step), float(rho_inf)
     if not (np.isfinite(h) and h > 0):
         raise ValueError(f"step must be a finite number > 0 (s), got {step!r}")
@@ -167,6 +181,8 @@ class Identification:
         Channels read.
     bin_width : float
         2 pi / duration (rad/s): the resolution the interpolation improves on.
+    angles : ndarray or None
+        Measured mean reference angles theta_2..theta_n (:func:`measured_angles`, rad).
     status : str
         The history's status (a failed run is identified on what it computed).
     """
@@ -178,6 +194,7 @@ class Identification:
     discrete: Match | None = None
     signals: list = field(default_factory=list)
     bin_width: float = float("nan")
+    angles: np.ndarray | None = None
     status: str = "ok"
 
     @property
@@ -192,7 +209,9 @@ class Identification:
 
     def to_dict(self) -> dict:
         d = {"model": self.model, "status": self.status, "signals": list(self.signals),
-             "bin_width_rad_s": self.bin_width, "peaks_rad_s": self.peaks_rad_s,
+             "bin_width_rad_s": self.bin_width,
+             "measured_theta_rad": None if self.angles is None else self.angles.tolist(),
+             "peaks_rad_s": self.peaks_rad_s,
              "peak_uncertainty_rad_s": [p.uncertainty for p in self.modes],
              "combination_tones": [{"frequency_rad_s": p.frequency, "of": p.combination}
                                    for p in self.peaks if p.combination],
@@ -214,9 +233,10 @@ def identify(hist: TimeHistory, count: int = 4, *, truth=None, linearized=None,
     hist : TimeHistory
     count : int
         How many of the lowest frequencies are compared.
-    truth : array, optional
+    truth : array or "measured", optional
         At least ``count + 1`` truth frequencies (rad/s); default the exact chain of
-        ``hist.chain`` (:func:`truth.solve.natural_frequencies`).
+        ``hist.chain`` at its reference angles (:func:`truth.solve.natural_frequencies`);
+        ``"measured"``: the exact chain at the history's measured mean angles.
     linearized : array, optional
         The model's own linearized frequencies (rad/s, ascending); also mapped through the
         history's integrator (:func:`integrator_frequencies`).
@@ -232,8 +252,15 @@ def identify(hist: TimeHistory, count: int = 4, *, truth=None, linearized=None,
     """
     count = _check_count(count)
     t, x, names = response_signals(hist, kinds)
-    tr = (natural_frequencies(hist.chain, count=count + 1).frequencies if truth is None
-          else np.asarray(truth, dtype=float))
+    angles = measured_angles(hist) if hist.chain.n > 1 else None
+    if truth is None:
+        tr = natural_frequencies(hist.chain, count=count + 1).frequencies
+    elif isinstance(truth, str):
+        if truth != "measured" or angles is None:
+            raise ValueError(f"truth must be frequencies or 'measured' (n >= 2 links), got {truth!r}")
+        tr = sweep(hist.chain, angles[None, :], count=count + 1).frequencies[0]
+    else:
+        tr = np.asarray(truth, dtype=float)
     if tr.size < count + 1:
         raise ValueError(f"truth must hold at least count + 1 = {count + 1} frequencies, got {tr.size}")
     peaks = mark_combinations(find_peaks(t, x, max_peaks=4 * count + 8,
@@ -247,7 +274,8 @@ def identify(hist: TimeHistory, count: int = 4, *, truth=None, linearized=None,
         disc = match_peaks(modes, integrator_frequencies(lw, hist.settings), rtol=rtol)
     return Identification(model=hist.model, peaks=peaks, truth=match_peaks(modes, tr[:count], rtol=rtol),
                           linearized=lin, discrete=disc, signals=names,
-                          bin_width=2 * np.pi / (t[-1] - t[0] + (t[1] - t[0])), status=hist.status)
+                          bin_width=2 * np.pi / (t[-1] - t[0] + (t[1] - t[0])), angles=angles,
+                          status=hist.status)
 
 
 @dataclass(frozen=True)
@@ -255,7 +283,7 @@ class SweepIdentification:
     """Short-time identification along a history whose reference angles drift.
 
     Per window w: ``t_mid[w]``, the measured mean reference angles ``angles[w]``
-    (theta_2..theta_n, rad), the truth there ``truth[w, k]``, the matched peak
+    (theta_2..theta_n, rad, window-weighted: :func:`measured_angles`), the truth there ``truth[w, k]``, the matched peak
     ``peak[w, k]`` and its ``uncertainty[w, k]`` (NaN if none matched), the relative error
     ``relative_error[w, k]``; ``truth_change[w, k]`` = |truth at the window's last sample's
     angles - at its first| / truth, how much the spectrum moved within the window.
@@ -273,6 +301,8 @@ class SweepIdentification:
     truth_change: np.ndarray
     window_length: float
     hop: float
+    start_index: np.ndarray = field(repr=False, default=None)
+    samples: int = 0
     peaks: tuple = field(repr=False, default=())
     linearized: np.ndarray | None = None
     discrete: np.ndarray | None = None
@@ -365,7 +395,7 @@ def identify_sweep(hist: TimeHistory, window_length: float, hop: float | None = 
     ref = hist.joint_angles[:, 1:]
     if ref.shape[1] == 0:
         raise ValueError("hist: a sweep needs a chain of at least 2 links (reference angles)")
-    mean = np.array([ref[s:s + m].mean(axis=0) for s in starts])
+    mean = np.array([measured_angles(hist, s, s + m) for s in starts])
     ends = np.concatenate([ref[starts], ref[starts + m - 1]])
     tr = sweep(hist.chain, mean, count=count + 1).frequencies
     tr_ends = sweep(hist.chain, ends, count=count).frequencies
@@ -390,6 +420,7 @@ def identify_sweep(hist: TimeHistory, window_length: float, hop: float | None = 
     return SweepIdentification(model=hist.model, t_mid=st.t_mid, angles=mean, truth=tr[:, :count],
                                peak=peak, uncertainty=unc, relative_error=(peak - tr[:, :count]) / tr[:, :count],
                                truth_change=change, window_length=st.window_length, hop=hop_s,
+                               start_index=starts, samples=m,
                                peaks=marked, linearized=lin, discrete=disc, signals=names,
                                status=hist.status)
 
@@ -405,12 +436,15 @@ class AmplitudeFit:
     shifts : ndarray (m, K)
         Relative frequency shift of each mode at each amplitude.
     exponent : float
-        p fitted jointly over the modes (one slope, one intercept per mode) by least squares
-        on log|shift| against log A; NaN with fewer than two amplitudes.
+        p fitted jointly (one slope, one intercept per mode) by least squares on log|shift|
+        against log A, over the modes in ``used``; NaN if none.
     exponent_per_mode : ndarray (K,)
         p fitted for each mode alone.
     coefficient : ndarray (K,)
-        c_k of the joint fit.
+        c_k with the joint slope: for a mode left out of the joint fit (its shift near the
+        noise) an upper bound, since noise inflates it.
+    used : ndarray (K,) of bool
+        Modes whose shift stands clear of the noise at every amplitude.
     """
 
     amplitudes: np.ndarray
@@ -418,6 +452,7 @@ class AmplitudeFit:
     exponent: float
     exponent_per_mode: np.ndarray
     coefficient: np.ndarray
+    used: np.ndarray
 
     def predicted(self, amplitude: float) -> np.ndarray:
         """|shift_k| the fit predicts at ``amplitude`` (relative)."""
@@ -426,44 +461,59 @@ class AmplitudeFit:
     def to_dict(self, amplitude: float | None = None) -> dict:
         d = {"amplitudes_m": self.amplitudes.tolist(), "shifts": self.shifts.tolist(),
              "exponent": self.exponent, "exponent_per_mode": self.exponent_per_mode.tolist(),
-             "coefficient": self.coefficient.tolist()}
+             "coefficient": self.coefficient.tolist(), "used_in_joint_fit": self.used.tolist()}
         if amplitude is not None:
             d["amplitude_m"] = float(amplitude)
             d["predicted_shift"] = self.predicted(amplitude).tolist()
         return d
 
 
-def fit_amplitude_exponent(amplitudes, shifts) -> AmplitudeFit:
+#: A mode enters the joint exponent fit when its shift exceeds this many times the noise.
+NOISE_FACTOR = 10.0
+
+
+def fit_amplitude_exponent(amplitudes, shifts, noise=None) -> AmplitudeFit:
     """Fit ``|shift_k(A)| = c_k A^p`` (see :class:`AmplitudeFit`).
 
-    ``shifts[i, k]`` is mode k's relative frequency shift at ``amplitudes[i]``, measured
-    against a run at an amplitude small enough that its own shift is negligible (the
-    difference of two runs' errors against the truth: the model error cancels).  Modes
-    whose shift is not finite and nonzero at every amplitude are left out of the joint fit.
+    Parameters
+    ----------
+    amplitudes : array (m,)
+        At least two distinct amplitudes > 0 (m).
+    shifts : array (m, K)
+        Mode k's relative frequency shift at ``amplitudes[i]``, measured against a run at an
+        amplitude small enough that its own shift is negligible (the difference of two
+        runs' errors against the truth: the model error cancels).
+    noise : array (K,), optional
+        The identification error of each mode (e.g. the small-amplitude run's distance from
+        the model's discrete linearized frequency); modes whose |shift| falls below
+        :data:`NOISE_FACTOR` times it at some amplitude stay out of the joint exponent (a
+        mode whose A^2 coefficient is nearly zero at this angle would otherwise bend the
+        fit with noise).
     """
     A = np.asarray(amplitudes, dtype=float).ravel()
     S = np.asarray(shifts, dtype=float).reshape(A.size, -1)
     if A.size < 2 or np.any(~np.isfinite(A)) or np.any(A <= 0) or np.unique(A).size != A.size:
         raise ValueError(f"amplitudes must be at least two distinct finite numbers > 0, got {A.tolist()}")
     K = S.shape[1]
-    ok = np.all(np.isfinite(S) & (S != 0), axis=0)
+    finite = np.all(np.isfinite(S) & (S != 0), axis=0)
+    nz = np.zeros(K) if noise is None else np.broadcast_to(np.asarray(noise, dtype=float), (K,))
+    with np.errstate(over="ignore", invalid="ignore"):
+        used = finite & np.all(np.abs(S) > NOISE_FACTOR * np.where(np.isfinite(nz), nz, np.inf), axis=0)
     la = np.log(A)
-    per = np.full(K, np.nan)
-    for k in np.nonzero(ok)[0]:
-        per[k] = np.polyfit(la, np.log(np.abs(S[:, k])), 1)[0]
-    p, coef = float("nan"), np.full(K, np.nan)
-    if ok.any():
-        sel = np.nonzero(ok)[0]
-        # joint least squares: log|s_ik| = p log A_i + b_k
-        rows = [np.concatenate([[la[i]], np.eye(sel.size)[j]]) for j in range(sel.size) for i in range(A.size)]
-        rhs = [np.log(abs(S[i, k])) for k in sel for i in range(A.size)]
-        sol, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
-        p = float(sol[0])
-        coef[sel] = np.exp(sol[1:])
-    return AmplitudeFit(amplitudes=A, shifts=S, exponent=p, exponent_per_mode=per, coefficient=coef)
+    logs = np.log(np.abs(np.where(finite, S, 1.0)))
+    per = np.array([np.polyfit(la, logs[:, k], 1)[0] if finite[k] else np.nan for k in range(K)])
+    p = float("nan")
+    if used.any():
+        # joint least squares: log|s_ik| = p log A_i + b_k, each mode's mean removed
+        dl = la - la.mean()
+        dy = logs[:, used] - logs[:, used].mean(axis=0)
+        p = float(np.sum(dl[:, None] * dy) / (used.sum() * np.sum(dl ** 2)))
+    coef = np.where(finite, np.exp(logs.mean(axis=0) - p * la.mean()), np.nan)
+    return AmplitudeFit(amplitudes=A, shifts=S, exponent=p, exponent_per_mode=per, coefficient=coef,
+                        used=used)
 
 
-def amplitude_study(errors_at, amplitude: float, reference_errors, factors) -> AmplitudeFit:
+def amplitude_study(errors_at, amplitude: float, reference_errors, factors, noise=None) -> AmplitudeFit:
     """Measure the amplitude effect: rerun at ``factors`` x ``amplitude`` and fit the exponent.
 
     Parameters
@@ -478,7 +528,9 @@ def amplitude_study(errors_at, amplitude: float, reference_errors, factors) -> A
         left is the shift the larger amplitude causes (the reference run's shift, smaller by
         ``factor^-p``, is neglected).
     factors : sequence of float
-        At least two factors > 1 (e.g. 25, 50, 100).
+        At least two factors > 1 (e.g. 12.5, 25, 50).
+    noise : array (K,), optional
+        See :func:`fit_amplitude_exponent`.
 
     Returns
     -------
@@ -491,4 +543,4 @@ def amplitude_study(errors_at, amplitude: float, reference_errors, factors) -> A
     ref = np.asarray(reference_errors, dtype=float)
     amps = f * float(amplitude)
     shifts = np.array([np.asarray(errors_at(a), dtype=float) - ref for a in amps])
-    return fit_amplitude_exponent(amps, shifts)
+    return fit_amplitude_exponent(amps, shifts, noise)

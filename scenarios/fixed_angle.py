@@ -16,7 +16,11 @@ compared with
   rings omega at a known lower frequency): the identification and amplitude errors alone.
 
 With ``amplitude_factors`` the run is repeated at larger amplitudes and the frequency
-shift's exponent fitted (:func:`linearize.response.amplitude_study`).
+shift's exponent fitted (:func:`linearize.response.amplitude_study`), each run compared with
+the truth at its own measured mean angles: the shift of the frequencies at a fixed
+configuration.  The mean configuration moves with the amplitude too (second order: theta_2
+by about 40 A^2 per metre at 45 deg for unit links, 3e-6 rad at the default A); the
+history's measured mean angles are reported (``measured_theta_deg``).
 
 Run it: ``flexchain scene fixed-angle --model ancf --theta-deg 90 --elements 8 --out out/fixed``
 (or ``python -m scenarios.fixed_angle ...`` with the same options).  Writes the history
@@ -102,6 +106,8 @@ class FixedAngleResult:
              "amplitude_m": self.amplitude, "status": self.history.status,
              "duration_s": float(self.history.t[-1] - self.history.t[0]) if len(self.history.t) else 0.0,
              "energy_drift": self.history.energy_drift(),
+             "measured_theta_deg": None if self.identification.angles is None
+             else np.degrees(self.identification.angles).tolist(),
              "peaks_rad_s": self.identification.peaks_rad_s,
              "truth_rad_s": self.truth.tolist(), "linearized_rad_s": self.linearized.tolist(),
              "discrete_rad_s": self.discrete.tolist(), "table": self.rows(),
@@ -178,10 +184,17 @@ def run(chain: Chain, model: SceneModel | str = "ancf", *, duration: float = DEF
     t3 = time.perf_counter()
     fit = None
     if len(amplitude_factors):
+        # each run against the truth at its own measured mean angles: the mean configuration
+        # also moves with A^2 (theta_2 by ~40 A^2 / m at 45 deg for unit links), and the
+        # sweep, which follows measured angles, sees only the shift at fixed configuration
         def errors_at(a):
-            h = model.simulate(chain, duration=duration, amplitude=a)
-            return identify(h, count, truth=truth).truth.relative_error
-        fit = amplitude_study(errors_at, A, idf.truth.relative_error, amplitude_factors)
+            return identify(model.simulate(chain, duration=duration, amplitude=a), count,
+                            truth="measured").truth.relative_error
+
+        ref = identify(hist, count, truth="measured").truth.relative_error
+        # the reference run's distance from its discrete linearization: the noise floor
+        fit = amplitude_study(errors_at, A, ref, amplitude_factors,
+                              noise=np.abs(idf.discrete.relative_error))
     disc = integrator_frequencies(lin, hist.settings)
     res = FixedAngleResult(chain=chain, model=model.settings(), history=hist, identification=idf,
                            truth=truth[:count], linearized=lin[:count], discrete=disc[:count],
