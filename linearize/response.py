@@ -444,7 +444,8 @@ class AmplitudeFit:
         c_k with the joint slope: for a mode left out of the joint fit (its shift near the
         noise) an upper bound, since noise inflates it.
     used : ndarray (K,) of bool
-        Modes whose shift stands clear of the noise at every amplitude.
+        Modes whose shift keeps one sign (and stands clear of the noise, if given) at every
+        amplitude: a sign change means no single power dominates yet.
     """
 
     amplitudes: np.ndarray
@@ -484,11 +485,10 @@ def fit_amplitude_exponent(amplitudes, shifts, noise=None) -> AmplitudeFit:
         amplitude small enough that its own shift is negligible (the difference of two
         runs' errors against the truth: the model error cancels).
     noise : array (K,), optional
-        The identification error of each mode (e.g. the small-amplitude run's distance from
-        the model's discrete linearized frequency); modes whose |shift| falls below
-        :data:`NOISE_FACTOR` times it at some amplitude stay out of the joint exponent (a
-        mode whose A^2 coefficient is nearly zero at this angle would otherwise bend the
-        fit with noise).
+        An identification error of each mode; modes whose |shift| falls below
+        :data:`NOISE_FACTOR` times it at some amplitude stay out of the joint exponent, as
+        do modes whose shift changes sign (a mode whose A^2 coefficient is nearly zero at
+        this angle would otherwise bend the fit with noise and higher-order terms).
     """
     A = np.asarray(amplitudes, dtype=float).ravel()
     S = np.asarray(shifts, dtype=float).reshape(A.size, -1)
@@ -497,8 +497,10 @@ def fit_amplitude_exponent(amplitudes, shifts, noise=None) -> AmplitudeFit:
     K = S.shape[1]
     finite = np.all(np.isfinite(S) & (S != 0), axis=0)
     nz = np.zeros(K) if noise is None else np.broadcast_to(np.asarray(noise, dtype=float), (K,))
+    one_sign = np.all(np.sign(S) == np.sign(S[:1]), axis=0)
     with np.errstate(over="ignore", invalid="ignore"):
-        used = finite & np.all(np.abs(S) > NOISE_FACTOR * np.where(np.isfinite(nz), nz, np.inf), axis=0)
+        used = finite & one_sign & np.all(np.abs(S) > NOISE_FACTOR * np.where(np.isfinite(nz), nz, np.inf),
+                                          axis=0)
     la = np.log(A)
     logs = np.log(np.abs(np.where(finite, S, 1.0)))
     per = np.array([np.polyfit(la, logs[:, k], 1)[0] if finite[k] else np.nan for k in range(K)])

@@ -192,9 +192,7 @@ def run(chain: Chain, model: SceneModel | str = "ancf", *, duration: float = DEF
                             truth="measured").truth.relative_error
 
         ref = identify(hist, count, truth="measured").truth.relative_error
-        # the reference run's distance from its discrete linearization: the noise floor
-        fit = amplitude_study(errors_at, A, ref, amplitude_factors,
-                              noise=np.abs(idf.discrete.relative_error))
+        fit = amplitude_study(errors_at, A, ref, amplitude_factors)
     disc = integrator_frequencies(lin, hist.settings)
     res = FixedAngleResult(chain=chain, model=model.settings(), history=hist, identification=idf,
                            truth=truth[:count], linearized=lin[:count], discrete=disc[:count],

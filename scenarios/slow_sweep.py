@@ -56,11 +56,15 @@ DEFAULT_WINDOW = 5.0
 DEFAULT_COUNT = 4
 #: Comparison tolerance of the sweep: median relative error of each compared frequency.
 TOLERANCE = 5e-3
-#: Amplitude study: multiples of the scene's amplitude (A / L = 0.125 %..0.5 %: shifts
-#: ~1e-6..1e-4, above the identification's ~1e-7 noise, below where the A^4 term shows).
-DEFAULT_AMPLITUDE_FACTORS = (12.5, 25.0, 50.0)
-#: Simulated time of each fixed-angle run of the amplitude study (s).
-STUDY_DURATION = 10.0
+#: Amplitude study: multiples of the scene's amplitude (A / L = 0.1 %..0.4 %: shifts
+#: ~1e-6..3e-5, above the identification's ~1e-7 noise, below where higher orders show).
+DEFAULT_AMPLITUDE_FACTORS = (10.0, 20.0, 40.0)
+#: Simulated time of each fixed-angle run of the amplitude study (s): long enough that the
+#: combination tones nearest a mode (omega_1 + omega_3 beside omega_4, omega_4 - omega_3
+#: beside omega_1: ~1.15 rad/s apart for unit links, relative amplitude ~A) lie outside the
+#: Blackman-Harris main lobe (+-4 bins); at 10 s their leakage biases the estimates by ~A
+#: with the phases' sign and spoils the A^2 law.
+STUDY_DURATION = 40.0
 
 
 def _joint2_inertia(chain: Chain, theta2) -> np.ndarray:
@@ -242,9 +246,7 @@ def run(chain: Chain, model: SceneModel | str = "ancf", *, theta_end: float = DE
                                           duration=STUDY_DURATION, amplitude=A, count=count,
                                           amplitude_factors=amplitude_factors).amplitude_fit)
                      for th in (chain.theta[0], mid, float(theta_end)))
-        used = np.concatenate([f.used for _, f in fits])
-        fit = fit_amplitude_exponent(fits[0][1].amplitudes, np.hstack([f.shifts for _, f in fits]),
-                                     noise=np.where(used, 0.0, np.inf))
+        fit = fit_amplitude_exponent(fits[0][1].amplitudes, np.hstack([f.shifts for _, f in fits]))
     res = SlowSweepResult(chain=chain, model=model.settings(), history=hist, sweep=sw, rates=rates,
                           amplitude=A, theta_end=float(theta_end), amplitude_fit=fit, amplitude_fits=fits,
                           wall_s={"simulate": t1 - t0, "identify": t2 - t1,
