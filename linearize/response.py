@@ -278,6 +278,13 @@ def identify(hist: TimeHistory, count: int = 4, *, truth=None, linearized=None,
                           status=hist.status)
 
 
+def column_stat(fn, a) -> np.ndarray:
+    """``fn`` (nanmedian, nanmax...) of |a| per column over its finite entries; NaN for a
+    column with none (a mode never matched)."""
+    a = np.abs(np.asarray(a, dtype=float))
+    return np.array([fn(c[np.isfinite(c)]) if np.isfinite(c).any() else np.nan for c in a.T])
+
+
 @dataclass(frozen=True)
 class SweepIdentification:
     """Short-time identification along a history whose reference angles drift.
@@ -315,9 +322,7 @@ class SweepIdentification:
 
     def median_error(self) -> np.ndarray:
         """Median over the windows of |relative error| per mode (matched windows only)."""
-        with np.errstate(invalid="ignore"):
-            return np.array([np.nanmedian(np.abs(c)) if np.isfinite(c).any() else np.nan
-                             for c in self.relative_error.T])
+        return column_stat(np.nanmedian, self.relative_error)
 
     def matched_fraction(self) -> np.ndarray:
         """Fraction of windows in which each mode was found."""
@@ -350,15 +355,13 @@ class SweepIdentification:
         d = {"model": self.model, "status": self.status, "signals": list(self.signals),
              "window_s": self.window_length, "hop_s": self.hop, "windows": len(self.t_mid),
              "median_relative_error": self.median_error().tolist(),
-             "max_relative_error": np.nanmax(np.abs(self.relative_error), axis=0).tolist()
-             if np.isfinite(self.relative_error).any() else None,
+             "max_relative_error": column_stat(np.nanmax, self.relative_error).tolist(),
              "matched_fraction": self.matched_fraction().tolist(),
              "theta_deg_range": [float(np.degrees(self.angles[:, 0].min())),
                                  float(np.degrees(self.angles[:, 0].max()))]}
         de = self.discrete_error()
         if de is not None:
-            with np.errstate(invalid="ignore"):
-                d["median_error_vs_discrete"] = [float(np.nanmedian(np.abs(c))) for c in de.T]
+            d["median_error_vs_discrete"] = column_stat(np.nanmedian, de).tolist()
         return d
 
 

@@ -5,6 +5,7 @@ import csv
 import json
 import math
 import os
+import re
 
 
 def pyplot():
@@ -53,9 +54,10 @@ def write_json(payload: dict, path: str) -> str:
 
 
 def fmt(x, spec: str) -> str:
-    """``format(x, spec)``, or ``-`` for None / NaN."""
+    """``format(x, spec)``, or ``-`` (as wide as the spec asks) for None / NaN."""
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "-"
+        width = re.match(r"[<>^]?(\d*)", spec).group(1)
+        return format("-", f">{width}") if width else "-"
     return format(x, spec)
 
 

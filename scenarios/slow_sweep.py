@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from linearize.identify import spectrum
-from linearize.response import (DEFAULT_DETREND, AmplitudeFit, SweepIdentification,
+from linearize.response import (DEFAULT_DETREND, AmplitudeFit, SweepIdentification, column_stat,
                                 fit_amplitude_exponent, identify_sweep, response_signals)
 from scenarios import fixed_angle, reporting
 from scenarios.models import SceneModel, scene_model
@@ -122,16 +122,15 @@ class SlowSweepResult:
         """Per mode: median and largest error, windows matched, predicted amplitude shift."""
         s = self.sweep
         med = s.median_error()
+        top = column_stat(np.nanmax, s.relative_error)
         de = s.discrete_error()
+        med_de = np.full(s.count, np.nan) if de is None else column_stat(np.nanmedian, de)
         pred = self.predicted_shift()
         rows = []
         for k in range(s.count):
-            e = np.abs(s.relative_error[:, k])
-            rows.append({"mode": k + 1, "median_error": med[k],
-                         "max_error": float(np.nanmax(e)) if np.isfinite(e).any() else np.nan,
-                         "matched": f"{int(np.isfinite(e).sum())}/{e.size}",
-                         "median_error_vs_discrete": float(np.nanmedian(np.abs(de[:, k])))
-                         if de is not None and np.isfinite(de[:, k]).any() else np.nan,
+            rows.append({"mode": k + 1, "median_error": med[k], "max_error": top[k],
+                         "matched": f"{int(np.isfinite(s.relative_error[:, k]).sum())}/{len(s.t_mid)}",
+                         "median_error_vs_discrete": med_de[k],
                          "max_truth_change": float(np.max(s.truth_change[:, k])),
                          "amplitude_shift": np.nan if pred is None else float(pred[k])})
         return rows
