@@ -1,0 +1,645 @@
+"""Native large-articulation assumed-modes model of a planar pinned-free chain.
+
+Model data and pure functions of the state; the time integrators live in
+:mod:`sim.integrators` and :func:`simulate` ties the two together into a
+:class:`~sim.history.TimeHistory`.
+
+Kinematics: link i's frame sits at its inboard joint along its undeformed axis, at the
+absolute angle theta_1 + ... + theta_i; the link bends by ``w_i(x, t) = sum_j psi_ij(x)
+eta_ij(t)`` (the joint-relative elastic shapes of a family of :mod:`sim.modes`, which vanish
+at the joint) and is axially rigid; link i+1's frame sits at the deformed tip of link i,
+rotated by theta_{i+1} from link i's frame.  With ``stiffening=True`` each link also
+shortens by the second-order foreshortening ``u_i(x) = -1/2 int_0^x w_i'^2`` -- the
+geometric (centrifugal) stiffening that fast articulation needs.  The kinetic energy of
+these kinematics is exact (no small-angle or small-rate approximation, the foreshortening
+kept to all orders it brings into T); the elastic energy is ``1/2 eta^T K eta`` with
+``K = int EI psi'' psi''``.  Lagrange's equations ``M(q) q'' + c(q, q') + K q = Q`` are
+assembled by :mod:`sim.amm_kernel` from the modal integrals of :func:`sim.modes.modal_integrals`
+and the higher foreshortening integrals of :func:`foreshortening`, with
+``q = [theta_1, eta_1 (N_1), theta_2, eta_2 (N_2), ...]`` as in :mod:`linearize.amm`; at rest
+the equations reduce to that linearized model (``M(theta)``, ``K``; tested to 1e-8).
+
+Joint torques act on the cross-sections either side of a joint: their generalized force is
+``tau_i b_i`` with ``b_i . q' = theta_i' + w_i'(0)' - w_{i-1}'(L)'``, the material relative
+rotation rate at joint i (to first order in the slopes).  Joint viscous damping is a torque
+``-c_i b_i . q'``; modal damping ``-2 zeta omega_j eta_j'`` in the family's own normalisation.
+Gravity enters as an acceleration ``-g`` of the ground pin, and its potential in the energy.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim import amm_kernel as _k
+from sim.history import TimeHistory
+from sim.initial import default_amplitude, initial_state
+from sim.integrators import SecondOrderProblem, get_method
+from sim.modes import (LinkModes, coordinate_offsets, gauss_legendre, joint_shapes, link_bases,
+                       modal_integrals, quadrature_points)
+from truth.chain import Chain, _positive
+
+BACKENDS = ("numba", "numpy")
+
+
+def _foreshortening_tensor(modes: LinkModes, x, n_sub: int) -> np.ndarray:
+    """``G_jk(x) = int_0^x phi_j' phi_k'`` at each point of ``x`` -> (len(x), N, N)."""
+    N = modes.n_modes
+    out = np.empty((np.size(x), N, N))
+    s, w = gauss_legendre(1.0, n_sub)
+    for g, xg in enumerate(np.atleast_1d(x)):
+        d1 = modes.eval(xg * s, 1)
+        out[g] = (d1 * (xg * w)[:, None]).T @ d1
+    return out
+
+
+@dataclass(frozen=True)
+class Foreshortening:
+    """The integrals of the foreshortening ``u = -1/2 eta^T G(x) eta`` beyond
+    :class:`sim.modes.ModalIntegrals` (which has ``int rho G``, ``int rho x G`` and ``G(L)``).
+
+    Attributes
+    ----------
+    Gp : ndarray (N, N^2)
+        ``Gp[l, j N + k] = int rho phi_l G_jk``.
+    GG : ndarray (N^2, N^2)
+        ``GG[j N + k, a N + b] = int rho G_ja G_kb``: contractions with ``eta x eta``
+        become matrix-vector products.
+    n_points : int
+        Gauss points used on the link.
+    """
+
+    Gp: np.ndarray
+    GG: np.ndarray
+    n_points: int
+
+
+def foreshortening(modes: LinkModes, n_points: int | None = None) -> Foreshortening:
+    """Cubic and quartic foreshortening integrals by Gauss-Legendre quadrature.
+
+    The integrands are products of up to four slopes, oscillating like ``cos(4 beta_N x)``:
+    the default rule is :func:`sim.modes.quadrature_points` at ``2 lam_N`` (twice the
+    oscillation a modal integral has), and each ``G(x_g)`` uses that of ``lam_N``.
+    """
+    lam = float(modes.lam[-1])
+    if n_points is None:
+        n_points = quadrature_points(2.0 * lam)
+    N = modes.n_modes
+    x, w = gauss_legendre(modes.link.length, n_points)
+    rw = modes.link.rho * w
+    G = _foreshortening_tensor(modes, x, quadrature_points(lam))
+    psi = joint_shapes(modes, x, 0)
+    Gp = np.einsum("g,gl,gjk->ljk", rw, psi, G).reshape(N, N * N)
+    GG = np.einsum("g,gja,gkb->jkab", rw, G, G).reshape(N * N, N * N)
+    return Foreshortening(Gp=Gp, GG=GG, n_points=int(n_points))
+
+
+def _nonneg_per_joint(name, value, n):
+    v = np.asarray(value, dtype=float).ravel()
+    if v.size == 1:
+        v = np.full(n, float(v[0]))
+    if v.shape != (n,):
+        raise ValueError(f"{name} must be one number or one per joint ({n}), got {v.size}")
+    if not np.all(np.isfinite(v)) or np.any(v < 0):
+        raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+    return v
+
+
+class AMMModel:
+    """Equations of motion of a pinned-free chain in assumed modes.
+
+    Parameters
+    ----------
+    chain : Chain
+        Pinned-free, n >= 1 links; ``chain.tip_mass`` is a payload at the outboard tip.
+    basis : str or sequence of str
+        A family of :data:`sim.modes.FAMILIES` for every link, or one per link
+        (:func:`sim.modes.parse_basis`).  ``"mass-augmented"`` augments link i with the mass
+        outboard of it (the paper's recommended set; the last link's modes are then
+        pinned-free), as in the linearized model.
+    modes : int or sequence of int
+        Elastic modes per link (>= 1), one count for all links or one per link.
+    stiffening : bool
+        Second-order foreshortening of each link (geometric stiffening); off by default.
+    gravity : float or (2,) array
+        Gravity vector in the plane (m/s^2), ground frame; a number g means (0, -g).
+    joint_damping : float or (n,)
+        Viscous joint damping (N m s/rad); joint 1 is the ground pin.
+    modal_damping : float
+        Damping ratio of every elastic mode, ``-2 zeta omega_j eta_j'`` in the family's
+        normalisation (the family's own frequencies omega_j).
+    backend : {"numba", "numpy"}
+        Compiled or plain-numpy evaluation of the same kernel.
+
+    Attributes
+    ----------
+    nq : int
+        Size of q = [theta_1, eta_1, theta_2, eta_2, ...].
+    offsets : ndarray (n + 1,)
+        Index of each joint angle in q (:func:`sim.modes.coordinate_offsets`).
+    integrals : tuple of sim.modes.ModalIntegrals
+    K, D : ndarray (nq, nq)
+        Elastic stiffness and damping matrices.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter: a chain that is not pinned-free, an unknown basis, modes < 1,
+        bad damping or gravity, an unknown backend.
+    """
+
+    def __init__(self, chain: Chain, basis="mass-augmented", modes=5, *,
+                 stiffening: bool = False, gravity=0.0, joint_damping=0.0,
+                 modal_damping: float = 0.0, backend: str = "numba"):
+        if not isinstance(chain, Chain):
+            raise ValueError(f"chain must be a truth.chain.Chain, got {type(chain).__name__}")
+        if chain.ends != "pinned-free":
+            raise ValueError(f"ends must be pinned-free for the assumed-modes simulator (the "
+                             f"joint angles are its rigid coordinates), got {chain.ends!r}")
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
+        self.chain = chain
+        self.n = n = chain.n
+        self.stiffening = bool(stiffening)
+        self.backend = backend
+        self.link_modes = link_bases(chain, basis, modes)
+        self.integrals = tuple(modal_integrals(m) for m in self.link_modes)
+        self.foreshortening = (tuple(foreshortening(m) for m in self.link_modes)
+                               if self.stiffening else None)
+        self.offsets = coordinate_offsets(self.integrals)
+        self.nq = int(self.offsets[-1])
+        self.theta_index = self.offsets[:-1].copy()
+        self.eta_index = [np.arange(self.offsets[i] + 1, self.offsets[i + 1]) for i in range(n)]
+
+        g = np.asarray(gravity, dtype=float)
+        g = np.array([0.0, -float(g)]) + 0.0 if g.ndim == 0 else g.ravel() + 0.0  # no -0.0
+        if g.shape != (2,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity must be a finite number or a 2-vector, got {gravity!r}")
+        self.gravity = g
+        self.joint_damping = _nonneg_per_joint("joint_damping", joint_damping, n)
+        try:
+            zeta = float(modal_damping)
+        except (TypeError, ValueError):
+            zeta = math.nan
+        if not math.isfinite(zeta) or zeta < 0:
+            raise ValueError(f"modal_damping must be a finite damping ratio >= 0, got {modal_damping!r}")
+        self.modal_damping = zeta
+        self._pack()
+
+    # -- arrays of the kernel -----------------------------------------------------------------
+    def _pack(self):
+        n, I = self.n, self.integrals
+        Nmax = max(m.n_modes for m in self.link_modes)
+
+        def pad(arrays, shape):
+            out = np.zeros((n,) + shape)
+            for i, a in enumerate(arrays):
+                out[(i,) + tuple(slice(0, d) for d in np.shape(a))] = a
+            return out
+
+        self._lin = np.array([[it.mass, it.first_moment, it.inertia, it.modes.link.length]
+                              for it in I])
+        self._alpha = pad([it.alpha for it in I], (Nmax,))
+        self._hmom = pad([it.h for it in I], (Nmax,))
+        self._phiL = pad([it.tip for it in I], (Nmax,))
+        self._Mphi = pad([it.m for it in I], (Nmax, Nmax))
+        if self.stiffening:
+            F = self.foreshortening
+            self._Gbar = pad([it.shortening_mass for it in I], (Nmax, Nmax))
+            self._Gx = pad([it.shortening_moment for it in I], (Nmax, Nmax))
+            self._GL = pad([it.shortening_tip for it in I], (Nmax, Nmax))
+            # the flattened tensors are padded in their unflattened shapes
+            gp = [f.Gp.reshape((m.n_modes,) * 3) for f, m in zip(F, self.link_modes)]
+            gg = [f.GG.reshape((m.n_modes,) * 4) for f, m in zip(F, self.link_modes)]
+            self._Gp = pad(gp, (Nmax,) * 3).reshape(n, Nmax, Nmax * Nmax)
+            self._GG = pad(gg, (Nmax,) * 4).reshape(n, Nmax * Nmax, Nmax * Nmax)
+        else:  # never read: empty arrays of the right rank keep one compiled signature
+            self._Gbar = self._Gx = self._GL = self._Gp = self._GG = np.zeros((n, 0, 0))
+        K = np.zeros((self.nq, self.nq))
+        D = np.zeros((self.nq, self.nq))
+        for i, it in enumerate(I):
+            e = self.eta_index[i]
+            K[np.ix_(e, e)] = it.k
+            D[np.ix_(e, e)] = np.diag(2.0 * self.modal_damping * it.modes.omega)
+        B = self.joint_map()
+        D += B.T @ (self.joint_damping[:, None] * B)
+        self.K, self.D = K, D
+        self._damped = bool(np.any(D != 0.0))
+        self._args = (self.offsets.astype(np.int64), self.stiffening, self.gravity,
+                      float(self.chain.tip_mass), self._lin, self._alpha, self._hmom,
+                      self._phiL, self._Mphi, self._Gbar, self._Gx, self._GL, self._Gp, self._GG)
+        py = self.backend == "numpy"
+        self._mass_force = _k.mass_force.py_func if py else _k.mass_force
+        self._accel = _k.accel.py_func if py else _k.accel
+        self._frames = _k.frames.py_func if py else _k.frames
+
+    def joint_map(self) -> np.ndarray:
+        """(n, nq) rows b_i: ``b_i . q'`` is the material relative rotation rate at joint i."""
+        B = np.zeros((self.n, self.nq))
+        for i, (it, m) in enumerate(zip(self.integrals, self.link_modes)):
+            B[i, self.theta_index[i]] = 1.0
+            B[i, self.eta_index[i]] += m.eval(np.zeros(1), 1)[0]
+            if i > 0:
+                B[i, self.eta_index[i - 1]] -= self.integrals[i - 1].tip_slope
+        return B
+
+    # -- equations of motion ------------------------------------------------------------------
+    def internal_forces(self, q, qd):
+        """Elastic and damping generalized forces ``-K q - D q'``."""
+        Q = -(self.K @ q)
+        if self._damped:
+            Q -= self.D @ qd
+        return Q
+
+    def _state(self, q, qd, Q):
+        q = np.ascontiguousarray(q, dtype=float)
+        qd = np.ascontiguousarray(qd, dtype=float)
+        if q.shape != (self.nq,) or qd.shape != (self.nq,):
+            raise ValueError(f"q and qd must have nq = {self.nq} entries, got {q.shape}, {qd.shape}")
+        Qe = self.internal_forces(q, qd)
+        if Q is not None:
+            Qe = Qe + Q
+        return q, qd, Qe
+
+    def mass_force(self, q, qd, Q=None):
+        """``(M(q), f(q, q'))`` with ``M q'' = f``: inertia, gravity, elasticity, damping and
+        the extra generalized forces ``Q`` (nq,) if given."""
+        return self._mass_force(*self._state(q, qd, Q), *self._args)
+
+    def accel(self, q, qd, Q=None):
+        """``q'' = M^-1 f``."""
+        return self._accel(*self._state(q, qd, Q), *self._args)
+
+    def mass_matrix(self, q) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        return self.mass_force(q, np.zeros_like(q))[0]
+
+    # -- monitors -----------------------------------------------------------------------------
+    def frames(self, q):
+        """Ground positions of the joints and the tip (n+1, 2), absolute link angles (n,)."""
+        a = self._args
+        return self._frames(np.ascontiguousarray(q, dtype=float), a[0], self.stiffening,
+                            self._lin, self._alpha, self._phiL, self._GL)
+
+    def tip(self, q) -> np.ndarray:
+        """Outboard tip position in the ground frame (2,)."""
+        return self.frames(q)[0][-1]
+
+    def kinetic_energy(self, q, qd) -> float:
+        qd = np.asarray(qd, dtype=float)
+        return 0.5 * float(qd @ self.mass_matrix(q) @ qd)
+
+    def potential_energy(self, q) -> float:
+        """Elastic energy plus the potential of gravity (zero for mass at the ground pin)."""
+        q = np.asarray(q, dtype=float)
+        V = 0.5 * float(q @ self.K @ q)
+        if np.any(self.gravity != 0.0):
+            pos, ang = self.frames(q)
+            for i, it in enumerate(self.integrals):
+                eta = q[self.eta_index[i]]
+                sx = it.first_moment
+                if self.stiffening:
+                    sx -= 0.5 * eta @ it.shortening_mass @ eta
+                sy = it.alpha @ eta
+                c, s = math.cos(ang[i]), math.sin(ang[i])
+                first = it.mass * pos[i] + np.array([c * sx - s * sy, s * sx + c * sy])
+                V -= float(self.gravity @ first)
+            V -= self.chain.tip_mass * float(self.gravity @ pos[-1])
+        return V
+
+    def energy(self, q, qd) -> float:
+        """Total mechanical energy T + V (J)."""
+        return self.kinetic_energy(q, qd) + self.potential_energy(q)
+
+    def angular_momentum(self, q, qd) -> float:
+        """Angular momentum about the ground pin (kg m^2/s).
+
+        theta_1 rotates the whole chain rigidly about the pin and appears in no term of the
+        kinetic energy, so its conjugate momentum ``(M q')_1`` is the angular momentum.
+        """
+        qd = np.asarray(qd, dtype=float)
+        return float(self.mass_matrix(q)[0] @ qd)
+
+    def points(self, q, qd, x_per_link):
+        """Ground positions and velocities of material points, evaluated point by point.
+
+        Independent of the kernel and its modal integrals (shapes evaluated at the points,
+        joints chained directly): tests integrate kinetic energy and angular momentum with it.
+
+        Returns
+        -------
+        list of (pos (m, 2), vel (m, 2)) per link.
+        """
+        q = np.asarray(q, dtype=float)
+        qd = np.asarray(qd, dtype=float)
+        o = np.zeros(2)
+        vo = np.zeros(2)
+        ang = om = 0.0
+        out = []
+        for i, lm in enumerate(self.link_modes):
+            L = lm.link.length
+            eta, etad = q[self.eta_index[i]], qd[self.eta_index[i]]
+            ang += q[self.theta_index[i]]
+            om += qd[self.theta_index[i]]
+            x = np.append(np.asarray(x_per_link[i], dtype=float), L)
+            psi = joint_shapes(lm, x, 0)
+            px, py = x.copy(), psi @ eta
+            vx, vy = np.zeros_like(x), psi @ etad
+            if self.stiffening:
+                G = _foreshortening_tensor(lm, x, quadrature_points(lm.lam[-1]))
+                px -= 0.5 * np.einsum("j,gjk,k->g", eta, G, eta)
+                vx -= np.einsum("j,gjk,k->g", eta, G, etad)
+            c, s = math.cos(ang), math.sin(ang)
+            R = np.array([[c, -s], [s, c]])
+            p = np.stack([px, py], 1)
+            v = np.stack([vx - om * py, vy + om * px], 1)  # Omega J p + p'
+            pos = o + p @ R.T
+            vel = vo + v @ R.T
+            out.append((pos[:-1], vel[:-1]))
+            o, vo = pos[-1], vel[-1]
+        return out
+
+    # -- initial conditions -------------------------------------------------------------------
+    def initial_coordinates(self, theta1: float = 0.0, rates=None, amplitude=None):
+        """``(q0, qd0)`` for :func:`sim.initial.initial_state`'s rigid coast plus bending.
+
+        Each link's deflection ``w`` from the shared initial state, read in the link's own
+        frame at the Gauss points of its modal integrals, is fitted by mass-weighted least
+        squares with a small frame rotation and the modes, ``w ~ delta x + psi . eta``: a
+        family orthogonal to the rigid rotation (pinned-free: ``int rho x psi = 0``) cannot
+        hold the rotation part of the shape, so the link frame turns by ``delta`` instead
+        (later links keep their absolute angles).  Rotating by ``delta`` rather than fitting
+        in the rotated frame leaves an O(A^2 / L) mismatch, the order of the axial shortening
+        the shared initial state leaves out.  Joint rates come from the links' absolute
+        angular velocities; there is no elastic velocity.
+        """
+        st = initial_state(self.chain, [it.x for it in self.integrals], theta1, rates, amplitude)
+        q0 = np.zeros(self.nq)
+        qd0 = np.zeros(self.nq)
+        prev_angle = prev_omega = 0.0
+        for i, (lm, it, s) in enumerate(zip(self.link_modes, self.integrals, st)):
+            c, sn = math.cos(s["angle"]), math.sin(s["angle"])
+            rel = s["pos"] - s["origin"]
+            defl = -sn * rel[:, 0] + c * rel[:, 1]  # along the link frame's y axis
+            basis = np.column_stack([it.x, joint_shapes(lm, it.x, 0)])
+            wts = np.sqrt(lm.link.rho * it.weights)
+            coef = np.linalg.lstsq(basis * wts[:, None], defl * wts, rcond=None)[0]
+            angle = s["angle"] + coef[0]
+            q0[self.theta_index[i]] = angle - prev_angle
+            q0[self.eta_index[i]] = coef[1:]
+            qd0[self.theta_index[i]] = s["omega"] - prev_omega
+            prev_angle, prev_omega = angle, s["omega"]
+        return q0, qd0
+
+    def settings(self) -> dict:
+        return {"basis": [m.family for m in self.link_modes],
+                "augmentation_mass": [m.tip_mass for m in self.link_modes],
+                "modes": [m.n_modes for m in self.link_modes], "stiffening": self.stiffening,
+                "gravity": self.gravity.tolist(), "joint_damping": self.joint_damping.tolist(),
+                "modal_damping": self.modal_damping, "backend": self.backend}
+
+    def max_frequency(self) -> float:
+        """Largest family frequency among the links' modes (rad/s)."""
+        return float(max(np.max(m.omega) for m in self.link_modes))
+
+
+def _as_profile(fn, name):
+    if fn is None:
+        return None
+    if not callable(fn):
+        raise ValueError(f"{name} must be a callable t -> (theta, theta', theta''), got {fn!r}")
+    return fn
+
+
+class AMMProblem(SecondOrderProblem):
+    """The model as an integrator's :class:`SecondOrderProblem`.
+
+    Parameters
+    ----------
+    model : AMMModel
+    torque : callable, optional
+        ``torque(t, q, qd) -> (n,)`` joint torques (N m); joint 1 is the ground pin.
+    prescribed : sequence of (callable or None), optional
+        One entry per joint: ``f(t) -> (theta, theta', theta'')`` drives that joint angle
+        (a servo that follows the profile exactly); None leaves it free.  The integrator
+        then sees only the free coordinates.
+
+    Notes
+    -----
+    Auxiliary integrals (present when a torque, a drive or damping is): work of the joint
+    torques, work of the drives and the work of damping (<= 0).
+    """
+
+    AUX = ("work_torques", "work_drive", "work_damping")
+
+    def __init__(self, model: AMMModel, torque=None, prescribed=None):
+        self.model = model
+        if torque is not None and not callable(torque):
+            raise ValueError(f"torque must be a callable (t, q, qd) -> (n,) torques, got {torque!r}")
+        self.torque = torque
+        n = model.n
+        if prescribed is None:
+            prescribed = [None] * n
+        prescribed = list(prescribed)
+        if len(prescribed) != n:
+            raise ValueError(f"prescribed must hold one entry (callable or None) per joint ({n}), "
+                             f"got {len(prescribed)}")
+        self.prescribed = [_as_profile(f, f"prescribed[{i}]") for i, f in enumerate(prescribed)]
+        self.p_idx = np.array([model.theta_index[i] for i, f in enumerate(self.prescribed)
+                               if f is not None], dtype=int)
+        self.f_idx = np.setdiff1d(np.arange(model.nq), self.p_idx)
+        self.nq = self.f_idx.size
+        F, P = self.f_idx, self.p_idx
+        self._FF, self._FP, self._PF, self._PP = np.ix_(F, F), np.ix_(F, P), np.ix_(P, F), np.ix_(P, P)
+        if self.nq == 0:
+            raise ValueError("prescribed: nothing left to integrate")
+        self.B = model.joint_map()
+        self.naux = 3 if (torque is not None or self.p_idx.size or model._damped) else 0
+        self._cache = None
+
+    # full state from the free coordinates
+    def drive(self, t):
+        """Prescribed angles, rates and accelerations at t, each (n_prescribed,)."""
+        vals = [f(t) for f in self.prescribed if f is not None]
+        if not vals:
+            return np.zeros(0), np.zeros(0), np.zeros(0)
+        a = np.asarray(vals, dtype=float).reshape(-1, 3)
+        return a[:, 0], a[:, 1], a[:, 2]
+
+    def full_state(self, t, qf, qdf):
+        """(q, q', theta''_prescribed) of the whole chain from the free coordinates."""
+        if self.p_idx.size == 0:
+            return np.asarray(qf, dtype=float), np.asarray(qdf, dtype=float), np.zeros(0)
+        th, thd, thdd = self.drive(t)
+        q = np.empty(self.model.nq)
+        qd = np.empty(self.model.nq)
+        q[self.f_idx], qd[self.f_idx] = qf, qdf
+        q[self.p_idx], qd[self.p_idx] = th, thd
+        return q, qd, thdd
+
+    def generalized_torques(self, t, q, qd):
+        """``B^T tau`` and tau, for the joint torques at a full state."""
+        if self.torque is None:
+            return None, None
+        tau = np.asarray(self.torque(t, q, qd), dtype=float).ravel()
+        if tau.shape != (self.model.n,):
+            raise ValueError(f"torque must return one torque per joint ({self.model.n}), "
+                             f"got shape {tau.shape}")
+        return self.B.T @ tau, tau
+
+    def evaluate(self, t, qf, qdf):
+        """``(q, q', theta''_prescribed, M, f, Q_torques)`` of the whole chain at a state of
+        the free coordinates (the last evaluation is cached: an integrator asks for the
+        acceleration and the auxiliary rates at the same state)."""
+        key = (t, qf.tobytes(), qdf.tobytes())
+        if self._cache is not None and self._cache[0] == key:
+            return self._cache[1]
+        q, qd, thdd = self.full_state(t, qf, qdf)
+        Qt, _ = self.generalized_torques(t, q, qd)
+        M, f = self.model.mass_force(q, qd, Qt)
+        val = (q, qd, thdd, M, f, Qt)
+        self._cache = (key, val)
+        return val
+
+    def mass_force(self, t, qf, qdf):
+        q, qd, thdd, M, f, _ = self.evaluate(t, qf, qdf)
+        if self.p_idx.size == 0:
+            return M, f
+        return M[self._FF], f[self.f_idx] - M[self._FP] @ thdd
+
+    def accel(self, t, qf, qdf):
+        if self.p_idx.size == 0 and self.torque is None:
+            return self.model.accel(qf, qdf)  # one compiled call
+        M, f = self.mass_force(t, qf, qdf)
+        return np.linalg.solve(M, f)
+
+    def drive_torques(self, t, qf, qdf, qddf):
+        """Torques the drives apply to follow their profiles (n_prescribed,)."""
+        q, qd, thdd, M, f, _ = self.evaluate(t, qf, qdf)
+        return M[self._PF] @ qddf + M[self._PP] @ thdd - f[self.p_idx]
+
+    def aux_rates(self, t, qf, qdf):
+        q, qd, thdd, M, f, Qt = self.evaluate(t, qf, qdf)
+        out = np.zeros(3)
+        if Qt is not None:
+            out[0] = Qt @ qd
+        if self.p_idx.size:
+            qdd = np.linalg.solve(*self.mass_force(t, qf, qdf))
+            out[1] = self.drive_torques(t, qf, qdf, qdd) @ qd[self.p_idx]
+        if self.model._damped:
+            out[2] = -(qd @ self.model.D @ qd)
+        return out
+
+
+def _default_step(model: AMMModel, duration: float) -> float:
+    # 25 steps per period of the highest modelled mode keeps its frequency error near 0.5 %
+    return min(0.25 / model.max_frequency(), duration / 10.0)
+
+
+def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: float = 4.0,
+             integrator: str = "dop853", step: float | None = None, rtol: float = 1e-10,
+             atol: float = 1e-12, rho_inf: float = 1.0, theta1: float = 0.0, rates=None,
+             amplitude: float | None = None, stiffening: bool = False, gravity=0.0,
+             joint_damping=0.0, modal_damping: float = 0.0, torque=None, prescribed=None,
+             dt_out: float | None = None, backend: str = "numba",
+             max_wall_s: float | None = None) -> TimeHistory:
+    """Simulate a pinned-free chain in assumed modes from the shared initial state.
+
+    Parameters
+    ----------
+    chain : Chain
+    basis, modes, stiffening, gravity, joint_damping, modal_damping, backend
+        See :class:`AMMModel`.
+    duration : float
+        Simulated time (s), > 0.
+    integrator : {"dop853", "generalized-alpha"}
+    step : float, optional
+        Fixed step of generalized-alpha (s); default ``0.25 / omega_max`` of the modes
+        (ignored by DOP853 except as its largest step).
+    rtol, atol : float
+        DOP853 tolerances.
+    rho_inf : float
+        Generalized-alpha spectral radius in [0, 1] (default 1: no numerical damping).
+    theta1, rates, amplitude
+        Initial state (:func:`sim.initial.initial_state`): link 1's angle (rad), the joint
+        rates of the rigid coast (rad/s) and the bending amplitude (m).
+    torque, prescribed
+        See :class:`AMMProblem`.  A prescribed joint 1 overrides ``theta1`` and its rate.
+    dt_out : float, optional
+        Output interval; default duration/1000 (generalized-alpha: nearest whole steps).
+    max_wall_s : float, optional
+        Stop (status says so) after this much wall time.
+
+    Returns
+    -------
+    TimeHistory
+        ``q``, ``qd``, ``energy``, ``tip``; ``signals``: ``eta`` (modal coordinates),
+        ``angular_momentum``, and where present ``work_torques``, ``work_drive``,
+        ``work_damping``, ``drive_torque``; ``stats`` from the integrator plus
+        ``energy_drift`` and ``build_s``.  A failed run returns what it computed, with
+        ``status`` saying when and why.
+    """
+    wall0 = time.perf_counter()
+    duration = _positive("duration (s)", duration)
+    step = None if step is None else _positive("step (s)", step)
+    method = get_method(integrator)
+    model = AMMModel(chain, basis, modes, stiffening=stiffening, gravity=gravity,
+                     joint_damping=joint_damping, modal_damping=modal_damping, backend=backend)
+    problem = AMMProblem(model, torque=torque, prescribed=prescribed)
+    if amplitude is None:
+        amplitude = default_amplitude(chain)
+    q0, qd0 = model.initial_coordinates(theta1, rates, amplitude)
+    if problem.p_idx.size:
+        th, thd, _ = problem.drive(0.0)
+        q0[problem.p_idx], qd0[problem.p_idx] = th, thd
+    if dt_out is None:
+        dt_out = duration / 1000.0
+    F = problem.f_idx
+    if integrator == "generalized-alpha":
+        h = _default_step(model, duration) if step is None else step
+        solver = method(problem, (0.0, duration), q0[F], qd0[F], h=h, rho_inf=rho_inf,
+                        dt_out=dt_out, max_wall_s=max_wall_s)
+    else:
+        solver = method(problem, (0.0, duration), q0[F], qd0[F], rtol=rtol, atol=atol,
+                        max_step=step, dt_out=dt_out, max_wall_s=max_wall_s)
+    build_s = time.perf_counter() - wall0
+    res = solver.run()
+    return _history(model, problem, res, amplitude, theta1, rates, build_s)
+
+
+def _history(model, problem, res, amplitude, theta1, rates, build_s):
+    nt = res.t.size
+    q = np.empty((nt, model.nq))
+    qd = np.empty((nt, model.nq))
+    energy = np.empty(nt)
+    momentum = np.empty(nt)
+    tip = np.empty((nt, 2))
+    drive = np.empty((nt, problem.p_idx.size))
+    for k in range(nt):
+        q[k], qd[k], _ = problem.full_state(res.t[k], res.q[k], res.qd[k])
+        # one evaluation per sample serves energy, momentum and the drive torques
+        M, f = problem.mass_force(res.t[k], res.q[k], res.qd[k])
+        Mfull = problem.evaluate(res.t[k], res.q[k], res.qd[k])[3]
+        energy[k] = 0.5 * qd[k] @ Mfull @ qd[k] + model.potential_energy(q[k])
+        momentum[k] = Mfull[0] @ qd[k]
+        tip[k] = model.tip(q[k])
+        if problem.p_idx.size:
+            drive[k] = problem.drive_torques(res.t[k], res.q[k], res.qd[k], np.linalg.solve(M, f))
+    signals = {"eta": q[:, np.concatenate(model.eta_index)], "angular_momentum": momentum}
+    if problem.naux:
+        for j, name in enumerate(AMMProblem.AUX):
+            signals[name] = res.aux[:, j]
+    if problem.p_idx.size:
+        signals["drive_torque"] = drive
+    settings = {**model.settings(), "integrator": res.stats.get("method"),
+                "amplitude": amplitude, "theta1": theta1,
+                "rates": None if rates is None else np.asarray(rates, float).ravel().tolist(),
+                "prescribed": [f is not None for f in problem.prescribed],
+                "torque": problem.torque is not None}
+    hist = TimeHistory(chain=model.chain, model="amm", settings=settings, t=res.t,
+                       joint_angles=q[:, model.theta_index], tip=tip, energy=energy, q=q, qd=qd,
+                       signals=signals, stats={**res.stats, "build_s": build_s}, status=res.status)
+    hist.stats["energy_drift"] = hist.energy_drift()
+    return hist
