@@ -216,17 +216,55 @@ def _refine(xw, wsum, dt, omega0, half_width):
     return float(r.x), 2.0 * (-r.fun) / wsum
 
 
-def _detection(spec, band):
-    """Per-channel peak-normalised power, its sum over channels, and the floor of the sum."""
+def _detection(spec, band, low, min_snr):
+    """Per-channel peak-normalised power, its sum over channels, the floor of the sum, and
+    each channel's own floor (median in the band).
+
+    Each channel is normalised by its largest peak above ``low`` (rad/s, the search band's
+    lower end): what detrending leaves below it (a slow articulation's residue) must not
+    shrink a channel's weight, while lines above the band (modes beyond those searched)
+    keep theirs, so the side-lobe floor below bounds their leakage too.  A channel whose
+    largest in-band peak does not stand ``min_snr`` above its own in-band median (it carries
+    no line, only noise: e.g. a joint angle that the modes hardly move) is left out of the
+    sum, where its flat, normalised spectrum would raise the floor of every other channel.
+    """
     P = spec.amplitude ** 2
-    # each channel by its own largest peak in the band: what detrending leaves below the
-    # band (a slow articulation's residue) must not shrink a channel's weight
-    top = P[band].max(axis=0, keepdims=True) if band.any() else P.max(axis=0, keepdims=True)
+    above = spec.omega >= low
+    top = P[above].max(axis=0, keepdims=True) if above.any() else P.max(axis=0, keepdims=True)
+    if band.any():
+        lines = P[band].max(axis=0) >= min_snr * np.median(P[band], axis=0)
+        if lines.any():
+            P = P * lines[None, :]
     P = P / np.maximum(top, 1e-300)
     S = P.sum(axis=1)
-    floor = np.median(S[band]) if band.any() else 0.0
-    floor = max(floor, S.max() * WINDOWS["blackmanharris"][3] ** 2)
-    return P, S, floor
+    quiet = _off_lines(S, band, spec.omega, 4.0 * spec.bin_width)
+    floor = np.median(S[quiet]) if quiet.any() else 0.0
+    floor = max(floor, S[above].max(initial=0.0) * WINDOWS["blackmanharris"][3] ** 2)
+    noise = np.median(P[quiet], axis=0) if quiet.any() else np.ones(P.shape[1])
+    return P, S, floor, np.maximum(noise, 1e-300)
+
+
+def _off_lines(S, band, om, half_lobe):
+    """The part of the band outside the main lobes (+-``half_lobe``) of its clear lines.
+
+    In a short window a few modes' main lobes cover most of the band, and a median over
+    all of it would sit on their flanks: the floor (and every SNR and noise bound) would be
+    off by orders of magnitude.  Lines are the local maxima 100 times above the band's
+    median; if their lobes leave less than a tenth of the band, the band's lowest tenth is
+    taken instead.
+    """
+    if not band.any():
+        return band
+    is_max = np.zeros(S.shape, bool)
+    is_max[1:-1] = (S[1:-1] > S[:-2]) & (S[1:-1] >= S[2:])
+    lines = om[is_max & band & (S > 100.0 * np.median(S[band]))]
+    near = np.zeros(S.shape, bool)
+    for w in lines:
+        near |= np.abs(om - w) <= half_lobe
+    quiet = band & ~near
+    if quiet.sum() < 0.1 * band.sum():
+        quiet = band & (S <= np.quantile(S[band], 0.1))
+    return quiet
 
 
 def _local_maxima(S, om, band, threshold, existing, min_sep, max_count):
@@ -292,12 +330,13 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
     # (a local maximum each) are screened out by their known envelope.
     spec = spectrum(t, xd, window="blackmanharris")
     om = spec.omega
-    band = (om >= max(omega_min, _lowest_bin(detrend) * bin_w)) & (om <= omega_max)  # skip the detrend residue
-    P, S, floor = _detection(spec, band)
+    low = max(omega_min, _lowest_bin(detrend) * bin_w)  # below: the detrend residue
+    band = (om >= low) & (om <= omega_max)
+    P, S, floor, noise = _detection(spec, band, low, min_snr)
     kept = _local_maxima(S, om, band, min_snr * floor, [], 2.0 * bin_w, max_peaks)
     if len(kept) < max_peaks:
         hspec = spectrum(t, xd, window="hann")
-        Ph, Sh, floor_h = _detection(hspec, band)
+        Ph, Sh, floor_h, _ = _detection(hspec, band, low, min_snr)
         env = np.zeros_like(Sh)
         for k in kept:  # Hann side-lobe envelope of the peaks already found, in power
             d = np.abs(om - om[k]) / bin_w
@@ -312,7 +351,10 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
         return []
     kept = sorted(kept, key=lambda c: om[c])
     centres = np.array([om[c] for c in kept])
-    chans = [int(np.argmax(P[c])) for c in kept]
+    # refine each peak on the channel where it stands highest above that channel's own
+    # floor (not where it is the channel's strongest line: a channel the modes move only to
+    # second order, or one riding on a large rigid motion, reads 1 there and is noisy)
+    chans = [int(np.argmax(P[c] / noise)) for c in kept]
     snrs = [S[c] / max(floor, 1e-300) for c in kept]
     K = len(kept)
     sep = np.array([np.min(np.abs(np.delete(centres, j) - centres[j])) / bin_w if K > 1 else np.inf
@@ -359,8 +401,11 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
     return peaks
 
 
-#: A combination tone is at least this much weaker (detection power) than both its parents.
-COMBINATION_POWER_RATIO = 1e-2
+#: A combination tone is weaker (detection power) than both its parents by at least this
+#: factor.  Only 1: a channel that the modes move only to second order (the frame angles of
+#: pinned-type assumed modes, ~1e-9 rad at A/L = 1e-4) carries the tones as its strongest
+#: lines, and the detection sum weighs every channel by its own strongest line.
+COMBINATION_POWER_RATIO = 1.0
 
 
 def mark_combinations(peaks, max_order: int = 2,
@@ -368,10 +413,11 @@ def mark_combinations(peaks, max_order: int = 2,
     """Flag harmonics and combination tones of stronger peaks (``Peak.combination``).
 
     Peak j is flagged when ``|f_j - (m f_a + n f_b)| <= 3 (u_j + |m| u_a + |n| u_b)`` (u the
-    uncertainties) for integers with ``2 <= |m| + |n| <= max_order`` and parents a, b (a = b
-    allowed) each stronger than peak j by ``1 / power_ratio`` in detection power (``snr``):
-    the frequency of a tone driven by the nonlinearity is exactly that combination, and its
-    power is the product of its parents' times a small coefficient.
+    uncertainties) for integers with ``2 <= |m| + |n| <= max_order`` and unflagged parents
+    a, b (a = b allowed) each stronger than peak j by ``power_ratio`` in detection power
+    (``snr``): the frequency of a tone driven by the nonlinearity is exactly that
+    combination, and at the uncertainties of well-resolved peaks (1e-5 relative and below)
+    a chance coincidence of a mode with one is rare.  Peaks are examined strongest first.
 
     Returns
     -------
@@ -385,8 +431,9 @@ def mark_combinations(peaks, max_order: int = 2,
     snr = np.array([p.snr for p in out])
     r = range(-max_order, max_order + 1)
     terms = [(m, n) for m in r for n in r if 2 <= abs(m) + abs(n) <= max_order]
-    for j in np.argsort(-snr) if f.size else []:
-        parents = np.nonzero(snr * power_ratio >= snr[j])[0]
+    flagged = np.zeros(f.size, bool)
+    for j in (np.argsort(-snr, kind="stable") if f.size else []):
+        parents = np.nonzero((snr >= power_ratio * snr[j]) & ~flagged & (np.arange(f.size) != j))[0]
         best = None
         for a in parents:
             for b in parents:
@@ -400,6 +447,7 @@ def mark_combinations(peaks, max_order: int = 2,
                     if g > 0 and abs(f[j] - g) <= tol and (best is None or abs(f[j] - g) < best[0]):
                         best = (abs(f[j] - g), _combination_label(m, a, n, b))
         if best is not None:
+            flagged[j] = True
             out[j] = replace(out[j], combination=best[1])
     return out
 

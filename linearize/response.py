@@ -23,14 +23,15 @@ A/L = 1e-3) and weighted in time as the peak estimates are.
 Search band: peaks are looked for below the geometric mean of the last truth frequency
 compared and the next one, so the next mode is never found nor matched in its place.
 Harmonics and combination tones of stronger peaks (the tip's second-order foreshortening
-rings at 2 omega_1, omega_1 + omega_2, ... about 1e-4 below the modes) are flagged by
-:func:`linearize.identify.mark_combinations` and kept out of the matching.  The match rule
-is :func:`linearize.identify.match_peaks` (one-to-one, least summed |log ratio|, within
-``rtol``).
+rings at 2 omega_1, omega_1 + omega_2, ... about 1e-4 below the modes; the frame angles of
+the native model ring at omega_2 - omega_1 as strongly as at the modes) are flagged by
+:func:`linearize.identify.mark_combinations`.  The match rule (:func:`match_modes`) is
+:func:`linearize.identify.match_peaks` (one-to-one, least summed |log ratio|, within
+``rtol``) on the unflagged peaks, then on the flagged ones for what is left unmatched.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -138,13 +139,17 @@ def generalized_alpha_frequencies(omega, step: float, rho_inf: float = 1.0) -> n
     return out.reshape(np.shape(omega))
 
 
-def integrator_frequencies(omega, settings: dict) -> np.ndarray:
+def integrator_frequencies(omega, hist: TimeHistory) -> np.ndarray:
     """``omega`` as the history's integrator rings it: mapped by
-    :func:`generalized_alpha_frequencies` for a fixed-step generalized-alpha run (the
-    history's ``settings`` give ``integrator``, ``step``, ``rho_inf``); unchanged for an
-    adaptive integrator run at tight tolerance, whose period error is negligible."""
-    if settings.get("integrator") == "generalized-alpha" and settings.get("step"):
-        return generalized_alpha_frequencies(omega, settings["step"], settings.get("rho_inf", 1.0))
+    :func:`generalized_alpha_frequencies` for a fixed-step generalized-alpha run (step and
+    rho_inf from the history's ``settings``, as the Exudyn models record them, or its
+    ``stats``, as the native integrators do); unchanged for an adaptive integrator run at
+    tight tolerance (DOP853 at rtol 1e-10), whose period error is negligible."""
+    st, sv = hist.settings, hist.stats
+    if st.get("integrator") == "generalized-alpha":
+        h = st.get("step") or sv.get("h")
+        if h:
+            return generalized_alpha_frequencies(omega, h, st.get("rho_inf", sv.get("rho_inf", 1.0)))
     return np.asarray(omega, dtype=float)
 
 
@@ -159,6 +164,41 @@ def _check_count(count):
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise ValueError(f"count must be an integer >= 1, got {count!r}")
     return int(count)
+
+
+def match_modes(peaks, reference, rtol: float = DEFAULT_RTOL):
+    """:func:`linearize.identify.match_peaks` that prefers modes to combination tones.
+
+    The peaks not flagged as combination tones are matched first; a reference frequency
+    left without a match may then take a flagged peak (a mode that happens to lie on a
+    combination of two others within the uncertainties, as omega_4 does on
+    omega_1 + omega_3 near theta_2 = 25 deg for unit links), whose flag is then cleared.
+
+    Returns
+    -------
+    match : Match
+    peaks : list of Peak
+        ``peaks`` with the flags of the peaks matched in the second round cleared.
+    """
+    ref = np.asarray(reference, dtype=float)
+    modes = [p for p in peaks if not p.combination]
+    first = match_peaks(modes, ref, rtol=rtol)
+    missing = [k for k, p in enumerate(first.peak) if p is None]
+    tones = [p for p in peaks if p.combination]
+    if not missing or not tones:
+        return first, list(peaks)
+    second = match_peaks(tones, ref[missing], rtol=rtol)
+    found = list(first.peak)
+    err = first.relative_error.copy()
+    cleared = {}
+    for k, p in zip(missing, second.peak):
+        if p is not None:
+            found[k] = replace(p, combination="")
+            err[k] = (p.frequency - ref[k]) / ref[k]
+            cleared[id(p)] = found[k]
+    out = [cleared.get(id(p), p) for p in peaks]
+    unmatched = tuple(p for p in out if p not in found)
+    return Match(truth=ref, peak=tuple(found), relative_error=err, unmatched_peaks=unmatched), out
 
 
 @dataclass(frozen=True)
@@ -266,13 +306,13 @@ def identify(hist: TimeHistory, count: int = 4, *, truth=None, linearized=None,
     peaks = mark_combinations(find_peaks(t, x, max_peaks=4 * count + 8,
                                          omega_max=_band_top(tr[:count + 1]), min_snr=min_snr,
                                          detrend=detrend))
-    modes = [p for p in peaks if not p.combination]
+    truth_match, peaks = match_modes(peaks, tr[:count], rtol)
     lin = disc = None
     if linearized is not None:
         lw = np.asarray(linearized, dtype=float)[:count]
-        lin = match_peaks(modes, lw, rtol=rtol)
-        disc = match_peaks(modes, integrator_frequencies(lw, hist.settings), rtol=rtol)
-    return Identification(model=hist.model, peaks=peaks, truth=match_peaks(modes, tr[:count], rtol=rtol),
+        lin = match_modes(peaks, lw, rtol)[0]
+        disc = match_modes(peaks, integrator_frequencies(lw, hist), rtol)[0]
+    return Identification(model=hist.model, peaks=peaks, truth=truth_match,
                           linearized=lin, discrete=disc, signals=names,
                           bin_width=2 * np.pi / (t[-1] - t[0] + (t[1] - t[0])), angles=angles,
                           status=hist.status)
@@ -408,9 +448,10 @@ def identify_sweep(hist: TimeHistory, window_length: float, hop: float | None = 
                           max_peaks=4 * count + 8, min_snr=min_snr, detrend=detrend)
     peak = np.full((W, count), np.nan)
     unc = np.full((W, count), np.nan)
-    marked = tuple(mark_combinations(pk) for pk in st.peaks)
-    for w, pk in enumerate(marked):
-        mt = match_peaks([p for p in pk if not p.combination], tr[w, :count], rtol=rtol)
+    marked = []
+    for w, pk in enumerate(st.peaks):
+        mt, pk = match_modes(mark_combinations(pk), tr[w, :count], rtol)
+        marked.append(pk)
         for k, p in enumerate(mt.peak):
             if p is not None:
                 peak[w, k], unc[w, k] = p.frequency, p.uncertainty
@@ -418,13 +459,13 @@ def identify_sweep(hist: TimeHistory, window_length: float, hop: float | None = 
     if linearize is not None:
         lin = np.array([np.asarray(linearize(hist.chain.with_theta(tuple(a))), float)[:count]
                         for a in mean])
-        disc = integrator_frequencies(lin, hist.settings)
+        disc = integrator_frequencies(lin, hist)
     hop_s = (starts[1] - starts[0]) * (t[1] - t[0]) if W > 1 else float("nan")
     return SweepIdentification(model=hist.model, t_mid=st.t_mid, angles=mean, truth=tr[:, :count],
                                peak=peak, uncertainty=unc, relative_error=(peak - tr[:, :count]) / tr[:, :count],
                                truth_change=change, window_length=st.window_length, hop=hop_s,
                                start_index=starts, samples=m,
-                               peaks=marked, linearized=lin, discrete=disc, signals=names,
+                               peaks=tuple(marked), linearized=lin, discrete=disc, signals=names,
                                status=hist.status)
 
 

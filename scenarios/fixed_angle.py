@@ -193,7 +193,7 @@ def run(chain: Chain, model: SceneModel | str = "ancf", *, duration: float = DEF
 
         ref = identify(hist, count, truth="measured").truth.relative_error
         fit = amplitude_study(errors_at, A, ref, amplitude_factors)
-    disc = integrator_frequencies(lin, hist.settings)
+    disc = integrator_frequencies(lin, hist)
     res = FixedAngleResult(chain=chain, model=model.settings(), history=hist, identification=idf,
                            truth=truth[:count], linearized=lin[:count], discrete=disc[:count],
                            amplitude=A, amplitude_fit=fit,

@@ -3,6 +3,13 @@
 A scene runs a model and compares it with the truth and with the model's own linearization,
 so it needs both from one set of model options.  :func:`scene_model` binds them:
 
+``amm``
+    The native assumed-modes simulator :func:`sim.amm.simulate` and its linearization at
+    rest :func:`linearize.amm.linearize` (the same ``basis`` and ``modes``; no stiffening,
+    which the linearization at rest does not see).  Default integrator DOP853 (rtol 1e-10),
+    recorded every ``pi / (2 omega_max)`` of the modes (no aliasing); ``generalized-alpha``
+    at ``step`` records every step.
+
 ``ancf``
     :func:`sim.exudyn_ancf.simulate` and :func:`linearize.exudyn.linearize_ancf` with the
     same ``elements`` and the same axial stiffness ratio (default the time runs' 1e7, not the
@@ -16,8 +23,8 @@ every step: the trapezoidal rule rings every mode below the step's Nyquist frequ
 pi/h, so the record cannot alias.
 
 :func:`scene_model_from_args` reads the shared CLI options (``--model``, ``--elements``,
-``--modes``, ``--basis``, ``--ea-ratio``, ``--step``, ``--rho-inf``) with the checks of
-:mod:`scenarios.exudyn_cli`.
+``--modes``, ``--basis``, ``--ea-ratio``, ``--step``, ``--rho-inf``, ``--integrator``) with
+the checks of :mod:`scenarios.exudyn_cli`.
 """
 from __future__ import annotations
 
@@ -27,14 +34,17 @@ from typing import Callable
 
 import numpy as np
 
+from linearize import amm as amm_linear
 from linearize.exudyn import linearize_ancf, linearize_ffrf
 from scenarios import exudyn_cli
-from sim import exudyn_ancf, exudyn_ffrf
+from sim import amm, exudyn_ancf, exudyn_ffrf
 from sim.history import TimeHistory
 from truth.chain import Chain
 
 #: Models a scene can run.
-SCENE_MODELS = ("ancf", "ffrf")
+SCENE_MODELS = ("amm", "ancf", "ffrf")
+#: Native integrators (:data:`sim.integrators.METHODS`).
+AMM_INTEGRATORS = ("dop853", "generalized-alpha")
 #: Fixed step of the Exudyn runs when none is given (s).
 DEFAULT_STEP = exudyn_cli.DEFAULT_STEP
 
@@ -81,24 +91,56 @@ def _step(step, rho_inf):
     return {"step": float(h), "rho_inf": float(rho_inf), "dt_out": float(h)}
 
 
+def _amm_simulate(chain, *, duration, rates, amplitude, basis, modes, integrator, step, rho_inf):
+    """:func:`sim.amm.simulate` sampled for spectra: a DOP853 run every pi/(2 omega_max) of
+    the modes (Nyquist twice the highest frequency), a generalized-alpha run every step."""
+    if integrator == "dop853":
+        w_max = amm.AMMModel(chain, basis, modes).max_frequency()
+        dt_out = min(np.pi / (2.0 * w_max), duration / 16.0)
+    else:
+        dt_out = step
+    return amm.simulate(chain, basis=basis, modes=modes, duration=duration, integrator=integrator,
+                        step=step, rho_inf=rho_inf, rates=rates, amplitude=amplitude, dt_out=dt_out)
+
+
+def _amm_linearize(chain, *, count, basis, modes):
+    return amm_linear.linearize(chain, basis=basis, n_modes=modes)
+
+
 def scene_model(name: str, *, elements: int | None = None, ea_ratio: float | None = None,
                 modes: int | None = None, basis: str | None = None, step: float | None = None,
-                rho_inf: float = 1.0) -> SceneModel:
+                rho_inf: float = 1.0, integrator: str = "dop853") -> SceneModel:
     """Bind a model's run and linearization to one set of options.
 
     Parameters
     ----------
-    name : {"ancf", "ffrf"}
+    name : {"amm", "ancf", "ffrf"}
     elements, ea_ratio
         ANCF elements per link (default 16) and EA / (EI / L^2) (default 1e7).
     modes, basis
-        Floating-frame modes per link and family (the model's defaults: 8,
-        clamped-free-static).
+        Assumed modes per link and family (amm: 5, mass-augmented; ffrf: the model's
+        defaults 8, clamped-free-static).
     step, rho_inf
         Fixed step (s, default 1e-3) and generalized-alpha spectral radius (default 1).
+    integrator : {"dop853", "generalized-alpha"}
+        amm only.
     """
     if name not in SCENE_MODELS:
         raise ValueError(f"model must be one of {', '.join(SCENE_MODELS)}, got {name!r}")
+    if name != "amm" and integrator != "dop853":
+        raise ValueError(f"integrator: {name} runs Exudyn's generalized-alpha; the choice is amm's")
+    if name == "amm":
+        if elements is not None or ea_ratio is not None:
+            raise ValueError("elements, ea_ratio: the amm model has modes and is axially rigid")
+        if integrator not in AMM_INTEGRATORS:
+            raise ValueError(f"integrator must be one of {', '.join(AMM_INTEGRATORS)}, got {integrator!r}")
+        opts = {"basis": "mass-augmented" if basis is None else basis, "modes": 5 if modes is None else modes}
+        amm.AMMModel(Chain.uniform(1), **opts)  # checks the options now, not mid-scene
+        run = {"integrator": integrator, **_step(step, rho_inf)}
+        run.pop("dt_out")
+        if integrator == "dop853" and step is None:
+            run["step"] = None  # DOP853 chooses its steps
+        return SceneModel("amm", opts, run, _amm_simulate, _amm_linearize)
     run = _step(step, rho_inf)
     if name == "ancf":
         if modes is not None or basis is not None:
@@ -121,6 +163,20 @@ def scene_model_from_args(args, chain: Chain) -> SceneModel:
     if not (0.0 <= args.rho_inf <= 1.0):
         raise ValueError(f"--rho-inf must be in [0, 1], got {args.rho_inf!r}")
     run = {"step": args.step, "rho_inf": args.rho_inf}
+    if args.model == "amm":
+        if getattr(args, "ea_ratio", None) is not None:
+            raise ValueError("--ea-ratio: the amm model is axially rigid; --ea-ratio is for ancf")
+        if args.elements is not None:
+            raise ValueError("--elements: the amm model has no elements; give --modes per link")
+        if args.modes < 1:
+            raise ValueError(f"--modes must be an integer >= 1, got {args.modes}")
+        try:
+            return scene_model("amm", basis=args.basis, modes=args.modes,
+                               integrator=args.integrator, **run)
+        except ValueError as exc:
+            raise ValueError(f"--{exc}") from None
+    if args.integrator != "dop853":
+        raise ValueError(f"--integrator: an option of the amm model, not of {args.model}")
     if args.model == "ancf":
         return scene_model("ancf", ea_ratio=exudyn_cli._ea_ratio(args, exudyn_ancf.DEFAULT_EA_RATIO_TIME),
                            **exudyn_cli._ancf_options(args), **run)

@@ -21,7 +21,7 @@ import math
 
 from scenarios import fixed_angle, slow_sweep
 from scenarios.exudyn_cli import add_exudyn_options
-from scenarios.models import SCENE_MODELS, scene_model_from_args
+from scenarios.models import AMM_INTEGRATORS, SCENE_MODELS, scene_model_from_args
 from scenarios.options import add_chain_options, add_json_option, add_model_options, chain_from_args
 
 
@@ -34,6 +34,8 @@ def _positive(flag, value):
 def _common(p, duration: float, theta_default: str, factors) -> None:
     add_chain_options(p)
     add_model_options(p, models=SCENE_MODELS, default="ancf")
+    p.add_argument("--integrator", default="dop853", choices=list(AMM_INTEGRATORS),
+                   help="amm: adaptive DOP853 (default) or fixed-step generalized-alpha")
     add_exudyn_options(p)
     p.add_argument("--duration", type=float, default=duration, metavar="S",
                    help=f"simulated time (s, default {duration:g})")
