@@ -267,6 +267,25 @@ def _off_lines(S, band, om, half_lobe):
     return quiet
 
 
+#: A channel qualifies for refining a peak when the peak is within this power ratio of the
+#: channel's strongest line.
+CHANNEL_LINE_RATIO = 0.1
+
+
+def _best_channel(p, noise) -> int:
+    """The channel a peak is refined on, given its normalised power ``p`` on each channel
+    (1: the channel's strongest line) and each channel's floor ``noise``.
+
+    Among the channels on which the peak is within :data:`CHANNEL_LINE_RATIO` of the
+    strongest line (where lines the fit does not subtract, above the band, leak little
+    into it), the one where it stands highest above the floor: a channel that the modes
+    move only to second order, or that rides on a large rigid motion, may carry the peak
+    as its strongest line and still be noisy.
+    """
+    ok = p >= CHANNEL_LINE_RATIO * p.max()
+    return int(np.argmax(np.where(ok, p / noise, -np.inf)))
+
+
 def _local_maxima(S, om, band, threshold, existing, min_sep, max_count):
     """Indices of local maxima of S above threshold, strongest first, at least ``min_sep``
     (rad/s) from each other and from ``existing``."""
@@ -351,10 +370,7 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
         return []
     kept = sorted(kept, key=lambda c: om[c])
     centres = np.array([om[c] for c in kept])
-    # refine each peak on the channel where it stands highest above that channel's own
-    # floor (not where it is the channel's strongest line: a channel the modes move only to
-    # second order, or one riding on a large rigid motion, reads 1 there and is noisy)
-    chans = [int(np.argmax(P[c] / noise)) for c in kept]
+    chans = [_best_channel(P[c], noise) for c in kept]
     snrs = [S[c] / max(floor, 1e-300) for c in kept]
     K = len(kept)
     sep = np.array([np.min(np.abs(np.delete(centres, j) - centres[j])) / bin_w if K > 1 else np.inf

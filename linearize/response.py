@@ -590,3 +590,29 @@ def amplitude_study(errors_at, amplitude: float, reference_errors, factors, nois
     amps = f * float(amplitude)
     shifts = np.array([np.asarray(errors_at(a), dtype=float) - ref for a in amps])
     return fit_amplitude_exponent(amps, shifts, noise)
+
+
+def frequency_summary(hist: TimeHistory, count: int = 4) -> dict:
+    """What ``flexchain simulate --json`` reports of a history's frequencies.
+
+    ``peaks_rad_s``: the identified natural frequencies below the search band's top
+    (combination tones left out), ascending, with ``peak_uncertainty_rad_s``;
+    ``truth_rad_s``: the lowest ``count`` frequencies of the exact chain at the run's
+    reference angles (its initial configuration); ``peak_relative_error``: per truth
+    frequency, the matched peak's relative error (None if unmatched).  A history too short
+    to identify (fewer than 16 samples) gives empty peaks and says why in
+    ``identification``.
+    """
+    count = _check_count(count)
+    truth = natural_frequencies(hist.chain, count=count + 1).frequencies
+    out = {"truth_rad_s": truth[:count].tolist(), "peaks_rad_s": [], "peak_uncertainty_rad_s": [],
+           "peak_relative_error": [None] * count, "identification": "ok"}
+    try:
+        idf = identify(hist, count, truth=truth)
+    except ValueError as exc:
+        out["identification"] = str(exc)
+        return out
+    out["peaks_rad_s"] = idf.peaks_rad_s
+    out["peak_uncertainty_rad_s"] = [p.uncertainty for p in idf.modes]
+    out["peak_relative_error"] = [None if not np.isfinite(e) else float(e) for e in idf.truth.relative_error]
+    return out

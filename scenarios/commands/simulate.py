@@ -7,12 +7,16 @@ Options marked "amm:" belong to the native model; ``--ea-ratio`` to ANCF.  The i
 :func:`sim.initial.initial_state`'s: link 1 at ``--theta1-deg``, the chain's reference angles,
 a rigid coast at ``--rates`` and each link bent by ``--amplitude``.  ``--json`` prints
 :meth:`TimeHistory.summary` (``tip_final``, ``energy_drift``, ``steps``, ``wall_s``, ...);
-``--out DIR`` saves the history (npz, csv, json) and a PNG.
+``--out DIR`` saves the history (npz, csv, json) and a PNG.  Every model's payload also has
+the frequencies identified from the history (:func:`linearize.response.frequency_summary`):
+``peaks_rad_s`` (ascending), ``peak_uncertainty_rad_s``, ``truth_rad_s`` (the lowest
+``--count`` of the exact chain at the reference angles) and ``peak_relative_error``.
 """
 from __future__ import annotations
 
 import os
 
+from linearize.response import frequency_summary
 from scenarios import exudyn_cli
 from scenarios.options import (add_chain_options, add_json_option, add_model_options,
                                add_time_options, chain_from_args, time_options)
@@ -76,6 +80,8 @@ def register(subparsers) -> None:
     p.add_argument("--modal-damping", type=float, default=0.0, metavar="Z",
                    help="amm: damping ratio of every elastic mode (default 0)")
     exudyn_cli.add_exudyn_options(p)
+    p.add_argument("--count", type=int, default=4, metavar="N",
+                   help="truth frequencies the identified peaks are compared with (default 4)")
     add_json_option(p)
     p.set_defaults(func=run)
 
@@ -95,6 +101,9 @@ def _text(hist: TimeHistory, payload: dict) -> str:
     for k in ("nfev", "newton_iterations"):
         if payload.get(k):
             lines.append(f"{k:<18} {payload[k]}")
+    lines.append("peaks (rad/s)  " + (", ".join(f"{w:.6g}" for w in payload["peaks_rad_s"]) or "-")
+                 + ("" if payload["identification"] == "ok" else f" ({payload['identification']})"))
+    lines.append("truth (rad/s)  " + ", ".join(f"{w:.6g}" for w in payload["truth_rad_s"]))
     if "files" in payload:
         lines.append(f"saved          {', '.join(payload['files'].values())}")
     return "\n".join(lines)
@@ -103,6 +112,8 @@ def _text(hist: TimeHistory, payload: dict) -> str:
 def run(args):
     """Build the chain, run ``args.model`` and summarise (and save) the history."""
     chain = chain_from_args(args)
+    if isinstance(args.count, bool) or args.count < 1:
+        raise ValueError(f"--count must be an integer >= 1, got {args.count}")
     if args.model != "amm":
         for name, default in AMM_ONLY.items():
             if getattr(args, name) != default:
@@ -110,6 +121,7 @@ def run(args):
                 raise ValueError(f"{flag}: an option of the amm model, not of {args.model}")
     hist = MODELS[args.model](args, chain)
     payload = hist.summary()
+    payload.update(frequency_summary(hist, args.count))
     if args.out:
         payload["files"] = hist.save(args.out, stem=hist.model)
         payload["files"]["png"] = hist.plot(os.path.join(args.out, f"{hist.model}.png"))
