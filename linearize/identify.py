@@ -169,10 +169,10 @@ def spectrum(t, signals, window: str = "hann", pad: int = 8, detrend: int = 1) -
 def window_mean(x, window: str = "blackmanharris") -> np.ndarray:
     """Mean of ``x`` (along axis 0) weighted by ``window``.
 
-    The weighted mean of a sinusoid at k >= 4 bins is below the window's side lobes
-    (-92 dB for Blackman-Harris) of its amplitude, where a plain mean keeps up to
-    ~1/(pi k) of it: the mean configuration of a vibrating chain, read this way, is free of
-    the vibration.
+    The weighted mean of a sinusoid at k >= 4 bins is below the window's highest side lobe
+    (-92 dB, 2.5e-5, for Blackman-Harris) times its amplitude, where a plain mean keeps up
+    to ~1/(pi k) of it: the mean configuration of a vibrating chain, read this way, is free
+    of the vibration.
     """
     x = np.asarray(x, dtype=float)
     w = _window(window, x.shape[0])
@@ -250,14 +250,14 @@ def _off_lines(S, band, om, half_lobe):
     In a short window a few modes' main lobes cover most of the band, and a median over
     all of it would sit on their flanks: the floor (and every SNR and noise bound) would be
     off by orders of magnitude.  Lines are the local maxima 100 times above the band's
-    median; if their lobes leave less than a tenth of the band, the band's lowest tenth is
-    taken instead.
+    lowest decile (a median could itself sit on the lobes); if their lobes leave less than
+    a tenth of the band, the band's lowest tenth is taken instead.
     """
     if not band.any():
         return band
     is_max = np.zeros(S.shape, bool)
     is_max[1:-1] = (S[1:-1] > S[:-2]) & (S[1:-1] >= S[2:])
-    lines = om[is_max & band & (S > 100.0 * np.median(S[band]))]
+    lines = om[is_max & band & (S > 100.0 * np.quantile(S[band], 0.1))]
     near = np.zeros(S.shape, bool)
     for w in lines:
         near |= np.abs(om - w) <= half_lobe
