@@ -236,15 +236,10 @@ def plot_spectrum(res: FixedAngleResult, path: str) -> str:
 
 def write(res: FixedAngleResult, out: str) -> dict:
     """History files, plots, peaks table and JSON summary into ``out``."""
-    files = {f"history_{k}": v for k, v in res.history.save(out).items()}
-    files["history_png"] = res.history.plot(os.path.join(out, "history.png"))
+    files = reporting.save_history(res.history, out)
     files["spectrum_png"] = plot_spectrum(res, os.path.join(out, "spectrum.png"))
     files["peaks_csv"] = reporting.write_csv(res.rows(), os.path.join(out, "peaks.csv"))
-    path = os.path.join(out, "fixed_angle.json")
-    files["json"] = path
-    res.files = files
-    reporting.write_json(res.to_dict(), path)
-    return files
+    return reporting.finish(res, files, os.path.join(out, "fixed_angle.json"))
 
 
 def main(argv=None) -> int:

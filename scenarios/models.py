@@ -37,6 +37,7 @@ import numpy as np
 from linearize import amm as amm_linear
 from linearize.exudyn import linearize_ancf, linearize_ffrf
 from scenarios import exudyn_cli
+from scenarios.commands.simulate import check_amm_flags
 from sim import amm, exudyn_ancf, exudyn_ffrf
 from sim.history import TimeHistory
 from truth.chain import Chain
@@ -164,12 +165,7 @@ def scene_model_from_args(args, chain: Chain) -> SceneModel:
         raise ValueError(f"--rho-inf must be in [0, 1], got {args.rho_inf!r}")
     run = {"step": args.step, "rho_inf": args.rho_inf}
     if args.model == "amm":
-        if getattr(args, "ea_ratio", None) is not None:
-            raise ValueError("--ea-ratio: the amm model is axially rigid; --ea-ratio is for ancf")
-        if args.elements is not None:
-            raise ValueError("--elements: the amm model has no elements; give --modes per link")
-        if args.modes < 1:
-            raise ValueError(f"--modes must be an integer >= 1, got {args.modes}")
+        check_amm_flags(args)
         try:
             return scene_model("amm", basis=args.basis, modes=args.modes,
                                integrator=args.integrator, **run)

@@ -65,3 +65,18 @@ def markdown_table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---:" for _ in header) + "|"]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     return "\n".join(lines) + "\n"
+
+
+def save_history(hist, out: str) -> dict:
+    """A scene's history files (npz, csv, json) and its time-history plot, into ``out``."""
+    files = {f"history_{k}": v for k, v in hist.save(out).items()}
+    files["history_png"] = hist.plot(os.path.join(out, "history.png"))
+    return files
+
+
+def finish(res, files: dict, path: str) -> dict:
+    """Record ``files`` (and ``path``, the summary) on the result and write its JSON there."""
+    files["json"] = path
+    res.files = files
+    write_json(res.to_dict(), path)
+    return files

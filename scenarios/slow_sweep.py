@@ -300,18 +300,13 @@ def plot_spectrogram(res: SlowSweepResult, path: str) -> str:
 
 def write(res: SlowSweepResult, out: str) -> dict:
     """History files, plots, error tables and JSON summary into ``out``."""
-    files = {f"history_{k}": v for k, v in res.history.save(out).items()}
-    files["history_png"] = res.history.plot(os.path.join(out, "history.png"))
+    files = reporting.save_history(res.history, out)
     files["spectrogram_png"] = plot_spectrogram(res, os.path.join(out, "spectrogram.png"))
     files["errors_csv"] = reporting.write_csv(res.sweep.rows(), os.path.join(out, "errors.csv"))
-    md = os.path.join(out, "errors.md")
-    with open(md, "w") as fh:
+    files["errors_md"] = os.path.join(out, "errors.md")
+    with open(files["errors_md"], "w") as fh:
         fh.write(res.markdown())
-    files["errors_md"] = md
-    files["json"] = os.path.join(out, "slow_sweep.json")
-    res.files = files
-    reporting.write_json(res.to_dict(), files["json"])
-    return files
+    return reporting.finish(res, files, os.path.join(out, "slow_sweep.json"))
 
 
 def main(argv=None) -> int:

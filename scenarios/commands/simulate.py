@@ -31,13 +31,18 @@ AMM_ONLY = {"integrator": "dop853", "rtol": 1e-10, "stiffening": False, "gravity
             "joint_damping": 0.0, "modal_damping": 0.0}
 
 
-def _amm(args, chain: Chain) -> TimeHistory:
+def check_amm_flags(args) -> None:
+    """The shared model flags as the amm model takes them (also for the scenes)."""
     if getattr(args, "ea_ratio", None) is not None:
         raise ValueError("--ea-ratio: the amm model is axially rigid; --ea-ratio is for ancf")
     if args.elements is not None:
         raise ValueError("--elements: the amm model has no elements; give --modes per link")
     if args.modes < 1:
         raise ValueError(f"--modes must be an integer >= 1, got {args.modes}")
+
+
+def _amm(args, chain: Chain) -> TimeHistory:
+    check_amm_flags(args)
     try:
         return _amm_model.simulate(
             chain, basis=args.basis, modes=args.modes, integrator=args.integrator,
