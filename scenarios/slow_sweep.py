@@ -287,7 +287,7 @@ def plot_spectrogram(res: SlowSweepResult, path: str) -> str:
     ax.set_ylabel("omega (rad/s)")
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"{res.history.model}: theta_2 sweep in {res.to_dict()['duration_s']:g} s, "
-                 f"windows {s.window_length:g} s", fontsize=9)
+                 f"windows {s.window_length:.4g} s", fontsize=9)
     for k in range(s.count):
         ax2.semilogy(th, np.abs(s.relative_error[:, k]), ".-", lw=0.7, ms=3, label=f"mode {k + 1}")
     ax2.axhline(TOLERANCE, color="k", ls=":", lw=0.8, label="tolerance (median)")
