@@ -5,13 +5,19 @@ Method
 1. Each signal channel is detrended (a least-squares polynomial removed: a line by
    default; degree 3 or so for histories whose rigid motion is not uniform, such as a
    slowly articulating chain's tip, whose curvature would otherwise leak into the lowest
-   modes) and multiplied by a window; the power spectra of all channels, each normalised by its own peak, are summed
-   into one detection spectrum (zero-padded FFT).  Candidate peaks are its local maxima that
-   stand out of the noise floor and of the window's side lobes.
-2. Each candidate is refined on the channel where it is strongest, by maximising the
-   magnitude of the continuous windowed Fourier transform (the DTFT, evaluated exactly at
-   any frequency) -- an interpolation exact for one sinusoid, so the error is set by
-   leakage from the other components and by noise, not by the bin width.
+   modes) and multiplied by a window; the power spectra of the channels, each normalised
+   by its own strongest line above the band's lower end, are summed into one detection
+   spectrum (zero-padded FFT).  A channel with no line above its own floor (noise only)
+   is left out of the sum.  Candidate peaks are its local maxima that stand out of the
+   noise floor -- the median of the band outside the main lobes of its clear lines, so
+   that a short window full of lobes still reads its noise -- and of the window's side lobes.
+2. Each candidate is refined on one channel: among those where it is within a factor 10
+   in power of the channel's strongest line (so that lines the fit does not subtract leak
+   little into it), the one where it stands highest above that channel's floor; there
+   the magnitude of the continuous windowed Fourier transform (the DTFT, evaluated
+   exactly at any frequency) is maximised, with the other candidates' tones (a joint
+   least-squares fit) subtracted -- an interpolation exact for one sinusoid, so the error
+   is set by leakage from the other components and by noise, not by the bin width.
 3. Two windows give two estimates: the 4-term Blackman-Harris window (side lobes -92 dB)
    and the Hann window (main lobe half as wide).  Where the nearest neighbouring peak is
    farther than :data:`BH_MIN_SEPARATION` bins the Blackman-Harris estimate is reported,
@@ -23,7 +29,7 @@ Method
 A weakly nonlinear response (and a nonlinear read-out: the tip moves along a link by the
 second-order foreshortening) also rings at harmonics and sums or differences of its mode
 frequencies.  :func:`mark_combinations` flags a peak as such when it lies, within the
-uncertainties, on ``m f_a + n f_b`` (|m| + |n| <= 2) of two much stronger peaks.
+uncertainties, on ``m f_a + n f_b`` (|m| + |n| <= 2) of two stronger peaks.
 
 Peaks are matched to truth frequencies one-to-one by :func:`match_peaks`: the pairing
 that minimises the summed |log(peak/truth)|, pairs farther apart than ``rtol`` left
