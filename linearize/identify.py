@@ -2,14 +2,22 @@
 
 Method
 ------
-1. Each signal channel is detrended (a least-squares line removed) and multiplied by a
-   window; the power spectra of all channels, each normalised by its own peak, are summed
-   into one detection spectrum (zero-padded FFT).  Candidate peaks are its local maxima that
-   stand out of the noise floor and of the window's side lobes.
-2. Each candidate is refined on the channel where it is strongest, by maximising the
-   magnitude of the continuous windowed Fourier transform (the DTFT, evaluated exactly at
-   any frequency) -- an interpolation exact for one sinusoid, so the error is set by
-   leakage from the other components and by noise, not by the bin width.
+1. Each signal channel is detrended (a least-squares polynomial removed: a line by
+   default; degree 3 or so for histories whose rigid motion is not uniform, such as a
+   slowly articulating chain's tip, whose curvature would otherwise leak into the lowest
+   modes) and multiplied by a window; the power spectra of the channels, each normalised
+   by its own strongest line above the band's lower end, are summed into one detection
+   spectrum (zero-padded FFT).  A channel with no line above its own floor (noise only)
+   is left out of the sum.  Candidate peaks are its local maxima that stand out of the
+   noise floor -- the median of the band outside the main lobes of its clear lines, so
+   that a short window full of lobes still reads its noise -- and of the window's side lobes.
+2. Each candidate is refined on one channel: among those where it is within a factor 10
+   in power of the channel's strongest line (so that lines the fit does not subtract leak
+   little into it), the one where it stands highest above that channel's floor; there
+   the magnitude of the continuous windowed Fourier transform (the DTFT, evaluated
+   exactly at any frequency) is maximised, with the other candidates' tones (a joint
+   least-squares fit) subtracted -- an interpolation exact for one sinusoid, so the error
+   is set by leakage from the other components and by noise, not by the bin width.
 3. Two windows give two estimates: the 4-term Blackman-Harris window (side lobes -92 dB)
    and the Hann window (main lobe half as wide).  Where the nearest neighbouring peak is
    farther than :data:`BH_MIN_SEPARATION` bins the Blackman-Harris estimate is reported,
@@ -18,13 +26,18 @@ Method
    three standard deviations of the noise (Cramer-Rao bound for a sinusoid in white noise,
    with the window's noise-variance factor), plus a round-off floor.
 
+A weakly nonlinear response (and a nonlinear read-out: the tip moves along a link by the
+second-order foreshortening) also rings at harmonics and sums or differences of its mode
+frequencies.  :func:`mark_combinations` flags a peak as such when it lies, within the
+uncertainties, on ``m f_a + n f_b`` (|m| + |n| <= 2) of two stronger peaks.
+
 Peaks are matched to truth frequencies one-to-one by :func:`match_peaks`: the pairing
 that minimises the summed |log(peak/truth)|, pairs farther apart than ``rtol`` left
 unmatched (``scipy.optimize.linear_sum_assignment``).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment, minimize_scalar
@@ -60,6 +73,10 @@ class Peak:
         Peak power over the noise floor (ratio, not dB).
     window : str
         Which window's estimate is reported.
+    combination : str
+        Empty, or which stronger peaks this one is a harmonic or combination tone of
+        (:func:`mark_combinations`), e.g. ``"2 f0"`` or ``"f0 + f1"`` (indices into the
+        list it was marked in).
     """
 
     frequency: float
@@ -68,11 +85,12 @@ class Peak:
     channel: int
     snr: float
     window: str
+    combination: str = ""
 
     def to_dict(self) -> dict:
         return {"frequency_rad_s": self.frequency, "uncertainty_rad_s": self.uncertainty,
                 "amplitude": self.amplitude, "channel": self.channel, "snr": self.snr,
-                "window": self.window}
+                "window": self.window, "combination": self.combination}
 
 
 @dataclass(frozen=True)
@@ -108,12 +126,30 @@ def _check_signals(t, signals):
     return t, x, float(dt.mean())
 
 
-def _detrend(x):
-    n = x.shape[0]
-    s = np.linspace(-1.0, 1.0, n)
-    A = np.stack([np.ones(n), s], axis=1)
+#: Highest polynomial degree :func:`find_peaks` removes (a Legendre basis keeps the fit
+#: well conditioned; beyond this it would eat into the lowest bins searched).
+MAX_DETREND = 8
+
+
+def _check_detrend(detrend):
+    if isinstance(detrend, bool) or not isinstance(detrend, (int, np.integer)) \
+            or not 0 <= detrend <= MAX_DETREND:
+        raise ValueError(f"detrend must be a polynomial degree 0..{MAX_DETREND}, got {detrend!r}")
+    return int(detrend)
+
+
+def _detrend(x, degree: int = 1):
+    """x minus its least-squares polynomial of ``degree`` in time (Legendre basis)."""
+    s = np.linspace(-1.0, 1.0, x.shape[0])
+    A = np.polynomial.legendre.legvander(s, degree)
     coef, *_ = np.linalg.lstsq(A, x, rcond=None)
     return x - A @ coef
+
+
+def _lowest_bin(detrend: int) -> float:
+    """Lowest frequency searched, in bins: what a degree-d fit removes (about d/2 cycles
+    per window) and the window's main lobe about zero leave no peak below it."""
+    return max(4.0, 0.5 * detrend + 3.0)
 
 
 def _window(name, n):
@@ -122,18 +158,31 @@ def _window(name, n):
     return get_window(WINDOWS[name][0], n, fftbins=False)
 
 
-def spectrum(t, signals, window: str = "hann", pad: int = 8) -> Spectrum:
+def spectrum(t, signals, window: str = "hann", pad: int = 8, detrend: int = 1) -> Spectrum:
     """Windowed single-sided amplitude spectrum of each channel (a sinusoid of amplitude A
-    reads A at its peak)."""
+    reads A at its peak), after removing a polynomial of degree ``detrend``."""
     t, x, dt = _check_signals(t, signals)
     n = x.shape[0]
     w = _window(window, n)
-    xw = _detrend(x) * w[:, None]
+    xw = _detrend(x, _check_detrend(detrend)) * w[:, None]
     nfft = int(2 ** np.ceil(np.log2(n * max(pad, 1))))
     X = np.fft.rfft(xw, nfft, axis=0)
     amp = 2.0 * np.abs(X) / w.sum()
     omega = 2 * np.pi * np.fft.rfftfreq(nfft, dt)
     return Spectrum(omega=omega, amplitude=amp, window=window, duration=n * dt, dt=dt)
+
+
+def window_mean(x, window: str = "blackmanharris") -> np.ndarray:
+    """Mean of ``x`` (along axis 0) weighted by ``window``.
+
+    The weighted mean of a sinusoid at k >= 4 bins is below the window's highest side lobe
+    (-92 dB, 2.5e-5, for Blackman-Harris) times its amplitude, where a plain mean keeps up
+    to ~1/(pi k) of it: the mean configuration of a vibrating chain, read this way, is free
+    of the vibration.
+    """
+    x = np.asarray(x, dtype=float)
+    w = _window(window, x.shape[0])
+    return np.tensordot(w, x, axes=(0, 0)) / w.sum()
 
 
 def _refine(xw, wsum, dt, omega0, half_width):
@@ -173,14 +222,74 @@ def _refine(xw, wsum, dt, omega0, half_width):
     return float(r.x), 2.0 * (-r.fun) / wsum
 
 
-def _detection(spec, band):
-    """Per-channel peak-normalised power, its sum over channels, and the floor of the sum."""
+def _detection(spec, band, low, min_snr):
+    """Per-channel peak-normalised power, its sum over channels, the floor of the sum, and
+    each channel's own floor (median in the band).
+
+    Each channel is normalised by its largest peak above ``low`` (rad/s, the search band's
+    lower end): what detrending leaves below it (a slow articulation's residue) must not
+    shrink a channel's weight, while lines above the band (modes beyond those searched)
+    keep theirs, so the side-lobe floor below bounds their leakage too.  A channel whose
+    largest in-band peak does not stand ``min_snr`` above its own in-band median (it carries
+    no line, only noise: e.g. a joint angle that the modes hardly move) is left out of the
+    sum, where its flat, normalised spectrum would raise the floor of every other channel.
+    """
     P = spec.amplitude ** 2
-    P = P / np.maximum(P.max(axis=0, keepdims=True), 1e-300)
+    above = spec.omega >= low
+    top = P[above].max(axis=0, keepdims=True) if above.any() else P.max(axis=0, keepdims=True)
+    if band.any():
+        lines = P[band].max(axis=0) >= min_snr * np.median(P[band], axis=0)
+        if lines.any():
+            P = P * lines[None, :]
+    P = P / np.maximum(top, 1e-300)
     S = P.sum(axis=1)
-    floor = np.median(S[band]) if band.any() else 0.0
-    floor = max(floor, S.max() * WINDOWS["blackmanharris"][3] ** 2)
-    return P, S, floor
+    quiet = _off_lines(S, band, spec.omega, 4.0 * spec.bin_width)
+    floor = np.median(S[quiet]) if quiet.any() else 0.0
+    floor = max(floor, S[above].max(initial=0.0) * WINDOWS["blackmanharris"][3] ** 2)
+    noise = np.median(P[quiet], axis=0) if quiet.any() else np.ones(P.shape[1])
+    return P, S, floor, np.maximum(noise, 1e-300)
+
+
+def _off_lines(S, band, om, half_lobe):
+    """The part of the band outside the main lobes (+-``half_lobe``) of its clear lines.
+
+    In a short window a few modes' main lobes cover most of the band, and a median over
+    all of it would sit on their flanks: the floor (and every SNR and noise bound) would be
+    off by orders of magnitude.  Lines are the local maxima 100 times above the band's
+    lowest decile (a median could itself sit on the lobes); if their lobes leave less than
+    a tenth of the band, the band's lowest tenth is taken instead.
+    """
+    if not band.any():
+        return band
+    is_max = np.zeros(S.shape, bool)
+    is_max[1:-1] = (S[1:-1] > S[:-2]) & (S[1:-1] >= S[2:])
+    lines = om[is_max & band & (S > 100.0 * np.quantile(S[band], 0.1))]
+    near = np.zeros(S.shape, bool)
+    for w in lines:
+        near |= np.abs(om - w) <= half_lobe
+    quiet = band & ~near
+    if quiet.sum() < 0.1 * band.sum():
+        quiet = band & (S <= np.quantile(S[band], 0.1))
+    return quiet
+
+
+#: A channel qualifies for refining a peak when the peak is within this power ratio of the
+#: channel's strongest line.
+CHANNEL_LINE_RATIO = 0.1
+
+
+def _best_channel(p, noise) -> int:
+    """The channel a peak is refined on, given its normalised power ``p`` on each channel
+    (1: the channel's strongest line) and each channel's floor ``noise``.
+
+    Among the channels on which the peak is within :data:`CHANNEL_LINE_RATIO` of the
+    strongest line (where lines the fit does not subtract, above the band, leak little
+    into it), the one where it stands highest above the floor: a channel that the modes
+    move only to second order, or that rides on a large rigid motion, may carry the peak
+    as its strongest line and still be noisy.
+    """
+    ok = p >= CHANNEL_LINE_RATIO * p.max()
+    return int(np.argmax(np.where(ok, p / noise, -np.inf)))
 
 
 def _local_maxima(S, om, band, threshold, existing, min_sep, max_count):
@@ -200,7 +309,8 @@ def _local_maxima(S, om, band, threshold, existing, min_sep, max_count):
 
 
 def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
-               omega_max: float | None = None, min_snr: float = 100.0) -> list[Peak]:
+               omega_max: float | None = None, min_snr: float = 100.0,
+               detrend: int = 1) -> list[Peak]:
     """Identify the frequencies present in ``signals`` (see the module docstring).
 
     Parameters
@@ -213,9 +323,14 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
         At most this many peaks, the strongest first, returned in ascending frequency.
     omega_min, omega_max : float
         Search band (rad/s); default (4 bins, Nyquist): below 4 bins lies what detrending
-        leaves of slow drifts and decays.
+        leaves of slow drifts and decays (``max(4, detrend/2 + 3)`` bins for a higher
+        ``detrend``).
     min_snr : float
         Minimum peak power over the noise floor / side-lobe level for a detection.
+    detrend : int
+        Degree of the least-squares polynomial removed from every channel first (0..8):
+        1 (a line) for a response about rest, about 3 where a large smooth motion (a
+        slow articulation) underlies the vibration.
 
     Returns
     -------
@@ -224,12 +339,13 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
     t, x, dt = _check_signals(t, signals)
     if max_peaks < 1:
         raise ValueError(f"max_peaks must be >= 1, got {max_peaks}")
+    detrend = _check_detrend(detrend)
     n, ns = x.shape
     T = n * dt
     bin_w = 2 * np.pi / T
     nyq = np.pi / dt
     omega_max = nyq if omega_max is None else min(float(omega_max), nyq)
-    xd = _detrend(x)
+    xd = _detrend(x, detrend)
     scale = np.max(np.abs(xd), axis=0)
     scale[scale == 0] = 1.0
     xd = xd / scale
@@ -239,12 +355,13 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
     # (a local maximum each) are screened out by their known envelope.
     spec = spectrum(t, xd, window="blackmanharris")
     om = spec.omega
-    band = (om >= max(omega_min, 4.0 * bin_w)) & (om <= omega_max)  # skip the detrend residue
-    P, S, floor = _detection(spec, band)
+    low = max(omega_min, _lowest_bin(detrend) * bin_w)  # below: the detrend residue
+    band = (om >= low) & (om <= omega_max)
+    P, S, floor, noise = _detection(spec, band, low, min_snr)
     kept = _local_maxima(S, om, band, min_snr * floor, [], 2.0 * bin_w, max_peaks)
     if len(kept) < max_peaks:
         hspec = spectrum(t, xd, window="hann")
-        Ph, Sh, floor_h = _detection(hspec, band)
+        Ph, Sh, floor_h, _ = _detection(hspec, band, low, min_snr)
         env = np.zeros_like(Sh)
         for k in kept:  # Hann side-lobe envelope of the peaks already found, in power
             d = np.abs(om - om[k]) / bin_w
@@ -259,7 +376,7 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
         return []
     kept = sorted(kept, key=lambda c: om[c])
     centres = np.array([om[c] for c in kept])
-    chans = [int(np.argmax(P[c])) for c in kept]
+    chans = [_best_channel(P[c], noise) for c in kept]
     snrs = [S[c] / max(floor, 1e-300) for c in kept]
     K = len(kept)
     sep = np.array([np.min(np.abs(np.delete(centres, j) - centres[j])) / bin_w if K > 1 else np.inf
@@ -306,6 +423,66 @@ def find_peaks(t, signals, *, max_peaks: int = 20, omega_min: float = 0.0,
     return peaks
 
 
+#: A combination tone is weaker (detection power) than both its parents by at least this
+#: factor.  Only 1: a channel that the modes move only to second order (the frame angles of
+#: pinned-type assumed modes, ~1e-9 rad at A/L = 1e-4) carries the tones as its strongest
+#: lines, and the detection sum weighs every channel by its own strongest line.
+COMBINATION_POWER_RATIO = 1.0
+
+
+def mark_combinations(peaks, max_order: int = 2,
+                      power_ratio: float = COMBINATION_POWER_RATIO) -> list[Peak]:
+    """Flag harmonics and combination tones of stronger peaks (``Peak.combination``).
+
+    Peak j is flagged when ``|f_j - (m f_a + n f_b)| <= 3 (u_j + |m| u_a + |n| u_b)`` (u the
+    uncertainties) for integers with ``2 <= |m| + |n| <= max_order`` and unflagged parents
+    a, b (a = b allowed) each stronger than peak j by ``power_ratio`` in detection power
+    (``snr``): the frequency of a tone driven by the nonlinearity is exactly that
+    combination, and at the uncertainties of well-resolved peaks (1e-5 relative and below)
+    a chance coincidence of a mode with one is rare.  Peaks are examined strongest first.
+
+    Returns
+    -------
+    list of Peak, in the order given, flagged ones with ``combination`` set.
+    """
+    if isinstance(max_order, bool) or not isinstance(max_order, (int, np.integer)) or max_order < 2:
+        raise ValueError(f"max_order must be an integer >= 2, got {max_order!r}")
+    out = list(peaks)
+    f = np.array([p.frequency for p in out])
+    u = np.array([p.uncertainty for p in out])
+    snr = np.array([p.snr for p in out])
+    r = range(-max_order, max_order + 1)
+    terms = [(m, n) for m in r for n in r if 2 <= abs(m) + abs(n) <= max_order]
+    flagged = np.zeros(f.size, bool)
+    for j in (np.argsort(-snr, kind="stable") if f.size else []):
+        parents = np.nonzero((snr >= power_ratio * snr[j]) & ~flagged & (np.arange(f.size) != j))[0]
+        best = None
+        for a in parents:
+            for b in parents:
+                if b < a:
+                    continue
+                for m, n in terms:
+                    if a == b and n != 0:
+                        continue  # m f_a + n f_a is (m + n) f_a: one term covers it
+                    g = m * f[a] + n * f[b]
+                    tol = 3.0 * (u[j] + abs(m) * u[a] + abs(n) * u[b])
+                    if g > 0 and abs(f[j] - g) <= tol and (best is None or abs(f[j] - g) < best[0]):
+                        best = (abs(f[j] - g), _combination_label(m, a, n, b))
+        if best is not None:
+            flagged[j] = True
+            out[j] = replace(out[j], combination=best[1])
+    return out
+
+
+def _combination_label(m, a, n, b) -> str:
+    # the positive term first: "2 f0", "f0 + f1", "f1 - f0"
+    (c1, i1), (c2, i2) = sorted(((m, a), (n, b)), key=lambda ci: -ci[0])
+    text = ("" if abs(c1) == 1 else f"{abs(c1)} ") + f"f{i1}"
+    if c2:
+        text += (" + " if c2 > 0 else " - ") + ("" if abs(c2) == 1 else f"{abs(c2)} ") + f"f{i2}"
+    return text
+
+
 @dataclass(frozen=True)
 class Match:
     """Peaks paired with truth frequencies by :func:`match_peaks`.
@@ -350,28 +527,55 @@ def match_peaks(peaks, truth, rtol: float = 0.05) -> Match:
 
 @dataclass(frozen=True)
 class ShortTimePeaks:
-    """Peaks of successive windows of a history: ``t_mid[w]`` and ``peaks[w]`` per window."""
+    """Peaks of successive windows of a history: ``t_mid[w]`` and ``peaks[w]`` per window;
+    window w holds samples ``start_index[w] : start_index[w] + samples``."""
 
     t_mid: np.ndarray
     t_start: np.ndarray
     window_length: float
     peaks: tuple
+    start_index: np.ndarray = field(default=None)
+    samples: int = 0
 
 
-def short_time_peaks(t, signals, window_length: float, hop: float | None = None,
-                     **kwargs) -> ShortTimePeaks:
-    """:func:`find_peaks` on successive windows of length ``window_length`` (s), ``hop`` apart
-    (default half a window)."""
-    t, x, dt = _check_signals(t, signals)
+def window_starts(t, window_length: float, hop: float | None = None) -> tuple[np.ndarray, int]:
+    """First sample of each window and the samples per window, as :func:`short_time_peaks`
+    cuts a uniformly sampled ``t`` (hop: default half a window)."""
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"t must be a 1-d array of at least 2 samples, got shape {t.shape}")
+    dt = (t[-1] - t[0]) / (t.size - 1)
     T = t[-1] - t[0]
     if not (window_length > 0 and window_length <= T + dt):
         raise ValueError(f"window_length must be in (0, {T:g}] s, got {window_length!r}")
     hop = 0.5 * window_length if hop is None else float(hop)
-    if hop <= 0:
+    if not hop > 0:
         raise ValueError(f"hop must be > 0 s, got {hop!r}")
     m = int(round(window_length / dt))
     step = max(int(round(hop / dt)), 1)
-    starts = np.arange(0, x.shape[0] - m + 1, step)
-    peaks = tuple(find_peaks(t[s:s + m], x[s:s + m], **kwargs) for s in starts)
+    return np.arange(0, t.size - m + 1, step), m
+
+
+def short_time_peaks(t, signals, window_length: float, hop: float | None = None,
+                     omega_max=None, **kwargs) -> ShortTimePeaks:
+    """:func:`find_peaks` on successive windows of length ``window_length`` (s), ``hop`` apart
+    (default half a window).
+
+    ``omega_max`` may be one bound for every window or one per window (a sequence as long
+    as :func:`window_starts` gives windows), for a band that follows a drifting spectrum;
+    the other keyword arguments go to :func:`find_peaks` unchanged.
+    """
+    t, x, dt = _check_signals(t, signals)
+    starts, m = window_starts(t, window_length, hop)
+    if omega_max is None or np.ndim(omega_max) == 0:
+        bounds = np.full(starts.size, np.nan if omega_max is None else float(omega_max))
+    else:
+        bounds = np.asarray(omega_max, dtype=float).ravel()
+    if bounds.shape != starts.shape:
+        raise ValueError(f"omega_max must be one number or one per window ({starts.size}), "
+                         f"got {bounds.size}")
+    peaks = tuple(find_peaks(t[s:s + m], x[s:s + m],
+                             omega_max=None if np.isnan(b) else float(b), **kwargs)
+                  for s, b in zip(starts, bounds))
     return ShortTimePeaks(t_mid=t[starts] + 0.5 * m * dt, t_start=t[starts], window_length=m * dt,
-                          peaks=peaks)
+                          peaks=peaks, start_index=starts, samples=m)
