@@ -22,14 +22,47 @@ Mode families per link (``basis``), N = ``modes`` elastic shapes each, all from
 
 ``clamped-free-static`` (default)
     N - 1 clamped-free (cantilever) eigenmodes plus the static tip-deflection mode (the
-    deflection under a transverse tip force), re-diagonalised by a Rayleigh-Ritz solve in
-    their span (same space, M-orthonormal and K-orthogonal).  The frame is the root tangent
-    (w(0) = w'(0) = 0), as in :mod:`sim.initial`, whose initial bend is exactly the static
-    shape.
+    deflection under a transverse tip force), whose span, together with the frame rotation,
+    holds the initial bend of :mod:`sim.initial` exactly.  The frame is *not* the root
+    tangent: see below.
 ``clamped-free``, ``pinned-free``, ``mass-augmented``, ``free-free``
     :data:`sim.modes.FAMILIES`, joint-relative (``psi = phi - phi(0)``, which changes only
     free-free shapes), ``mass-augmented`` with a tip mass equal to the mass outboard of the
     link.
+
+The two clamped families' shapes have ``w(0) = w'(0) = 0``, so taken as they are they make
+the frame the root tangent.  :func:`link_basis` moves the frame to the joint's
+mean-rotation axis instead: ``psi_j - c_j x`` with no mass-weighted moment about the joint
+(``int rho x psi dx = 0``, the property pinned-free modes have), re-diagonalised in their
+span (M-orthonormal, K-orthogonal).  Frame rotation plus shapes span the same space, so the
+linearized chain is unchanged (frequencies within 6e-13 of the root-tangent basis); only
+the nonlinear model, at O(A^2), and its time integration change.
+
+Why the frame moves.  With a root-tangent frame the frame rotation is nearly redundant with
+the cantilever shapes in the kinetic-energy metric: the shapes are complete in L^2, so they
+approximate the rigid rotation ``x``, leaving outside their span only 1.1e-4 of its mass
+(8 modes; 3e-5 with 12; pinned-free: all of it, mass-augmented 0.12), and the link's mass
+matrix in (rotation, shapes) has condition 5e4 (8 modes).  A motion can then turn the
+frame fast while the shapes undo most of it.  Exudyn's floating-frame equations are right
+for any basis (checked with clamped shapes at a random state: mass matrix and quadratic
+velocity vector equal Lagrange's equations of the point-mass set to 1e-16, the pin
+Jacobians equal finite differences to 6e-10), but the time integration is not neutral:
+generalized-alpha at rho_inf = 1 is the trapezoidal rule on index-3 (position-level) pin
+constraints, which holds the positions and leaves an undamped period-two (pi / h) velocity
+mode in the constraint directions; Exudyn's own documentation asks rho_inf < 1 for index-3
+systems.  Under root-tangent frames that mode rides on the near-redundant direction (its
+frame rates, times L, exceed the point velocities it produces 26-140x) and the vibration
+pumps it, at a rate proportional to the amplitude.  Measured (2 links at 90 deg,
+A = 8e-4, 8 modes, 20 s): the velocity mismatch at the pin between the links alternates
+sign every step and grows from 1.5e-7 m/s (2 s) to 1.3e-3 m/s (16.5 s) while the pin's
+positions agree to 1e-14; energy error 0.93 and a Newton failure at 16.5 s (h = 1e-3),
+1.3e3 and failure at 3.5 s (h = 2e-3), 0.43 (2.5e-4); ``clamped-free`` 8.0 and failure at
+14.3 s (2.5e-4).  On a free 2-link chain the time to failure goes like 1 / A (3.0, 6.6,
+14.5 s at A = 8e-4, 4e-4, 2e-4), and rho_inf = 0.99 or velocity-level (index-2)
+constraints suppress the growth; one link on a ground pin, or the native model (minimal
+coordinates, no constraints) with the same root-tangent shapes, does not blow up.  With the
+frames moved the same runs conserve energy to 2e-8 .. 4e-7 at every h from 2e-3 to
+2.5e-4, with 2 instead of 5-6 Newton iterations per step.
 
 The frame node is a ``NodeRigidBodyRxyz``; its z translation and x, y rotations are held
 by ``CoordinateConstraint``s, so each link keeps 3 rigid coordinates (x, y and the angle
@@ -38,18 +71,17 @@ origin is the link's joint end (x = 0; every shape vanishes there).  Pins are
 ``ObjectJointRevolute2D`` between ``MarkerSuperElementPosition`` markers on single mesh
 nodes (end nodes 0 and 1), ground pins to a ground ``MarkerBodyPosition``.  Joint angles are
 the frame angles: theta_1 = frame 1 from the ground x axis, theta_i = frame i minus frame
-i-1.
+i-1.  No basis has root-tangent frames, so these differ from the root slopes (what the ANCF
+model reports) by O(A / L): at t = 0 the clamped families' frames turn by 0.825 A / L_i.
 
 The model is the linear floating frame: no geometric stiffening (no foreshortening of the
 shapes), like the native assumed-modes model without it.  Measured in time
 (``benchmarks/bench_exudyn.py``; 2-link coast at 30 deg, rates 0.5 and -1.0 rad/s, 4 s,
-h = 1e-3): the final tip differs from the ANCF chain (32 elements) by ~6e-5 m with the
-pinned-free or mass-augmented bases, but by 2.7e-4..2.9e-4 m with ``clamped-free-static``
-(5..8 modes): the missing stiffening acts more on cantilever shapes.  The energy error of
-the trapezoidal rule falls like h^2 in every basis but is larger with clamped-free shapes,
-which couple the chain's highest frequencies (1.4e3 rad/s with 8 modes) to the frame
-rotations: drift 8.8e-7 (mass-augmented, 5 modes), 6.7e-6 (clamped-free-static, 5),
-4.8e-5 (clamped-free-static, 8).
+h = 1e-3): the final tip differs from the ANCF chain (32 elements) by ~6e-5 m in every
+basis (root-tangent frames: 2.7e-4..2.9e-4 m with ``clamped-free-static``: the linear
+floating frame's second-order kinematic error is larger in a frame that leaves more
+rotation in the deflection), energy drift ~1e-6 (root-tangent: 6.7e-6 with 5 modes,
+4.8e-5 with 8).
 """
 from __future__ import annotations
 
@@ -72,10 +104,9 @@ BASES = ("clamped-free-static",) + FAMILIES
 DEFAULT_BASIS = "clamped-free-static"
 #: Default elastic shapes per link (first six chain frequencies within 3e-4 of the truth).
 DEFAULT_MODES = 8
-#: Families whose shapes turn at the joint (w'(0) != 0): their frames carry no fixed root
-#: tangent, so fitting an initial bend leaves a rigid rotation to the frame.
-_FRAME_TURNS = {"clamped-free-static": False, "clamped-free": False, "pinned-free": True,
-                "mass-augmented": True, "free-free": True}
+#: Families whose shapes have w'(0) = 0, so that their frame would be the root tangent: the
+#: basis moves it to the joint's mean-rotation axis (:func:`link_basis`, module docstring).
+_ROOT_TANGENT = ("clamped-free-static", "clamped-free")
 
 
 def parse_basis(basis, n: int) -> tuple[str, ...]:
@@ -110,9 +141,6 @@ class LinkBasis:
         (zero at x = 0).
     stiffness : ndarray (N, N)
         Reduced stiffness ``int EI psi_i'' psi_j'' dx``.
-    frame_turns : bool
-        Whether the family's shapes turn at the joint, so that the frame angle is not the
-        root tangent (pinned-free, mass-augmented, free-free).
     """
 
     family: str
@@ -120,7 +148,6 @@ class LinkBasis:
     mass: np.ndarray
     shapes: np.ndarray
     stiffness: np.ndarray
-    frame_turns: bool
 
     @property
     def modes(self) -> int:
@@ -152,6 +179,15 @@ def link_basis(link: Link, family: str, modes: int, aug_mass: float = 0.0,
     tip-deflection mode is ``s(x) = x^2 (3 L - x) / (6 EI)``; the reduced stiffness is
     ``sum_k w_k EI psi_i''(x_k) psi_j''(x_k)`` on the same points (exact: diag(omega^2) for
     the eigenmodes, ``phi_i(L)`` and ``L^3 / (3 EI)`` for the static mode).
+
+    For the root-tangent families (``clamped-free-static``, ``clamped-free``) the shapes are
+    then moved to the joint's mean-rotation frame, ``psi_j - c_j x`` with
+    ``c_j = int rho x psi_j dx / int rho x^2 dx`` (no mass-weighted moment about the joint,
+    as pinned-free modes have), and re-diagonalised by a Rayleigh-Ritz solve in their span
+    (M-orthonormal, K-orthogonal).  Subtracting a rigid rotation leaves the curvature, hence
+    the reduced stiffness of each coefficient set, unchanged, and together with the frame
+    rotation the shapes span the same space as before: the linearized chain is the same.
+    Why the frame must move: see the module docstring.
     """
     if family not in BASES:
         raise ValueError(f"basis must be one of {', '.join(BASES)}; got {family!r}")
@@ -170,13 +206,23 @@ def link_basis(link: Link, family: str, modes: int, aug_mass: float = 0.0,
         psi2 = np.column_stack([psi2, (L - xg) / EI])
     K = psi2.T @ (wg[:, None] * EI * psi2)
     mass = np.concatenate([[0.0, float(tip_mass)], link.rho * wg])
-    if static:
+    if family in _ROOT_TANGENT:
+        m_link = link.rho * wg
+        # the frame to the joint's mean-rotation axis: no mass-weighted moment of the shapes
+        psi = psi - np.outer(x, (xg * m_link) @ psi[2:] / ((xg * m_link) @ xg))
         # Rayleigh-Ritz in the span: the same space, M-orthonormal and K-orthogonal shapes.
-        M = psi[2:].T @ (link.rho * wg[:, None] * psi[2:])
-        _, Q = scipy.linalg.eigh(K, M)
-        psi, K = psi @ Q, Q.T @ K @ Q
-    return LinkBasis(family=family, x=x, mass=mass, shapes=psi, stiffness=K,
-                     frame_turns=_FRAME_TURNS[family])
+        # Orthonormalise by QR of the mass-weighted shapes, not by a Cholesky of their Gram
+        # matrix: the static mode is nearly in the span of the cantilever modes (Gram
+        # condition 1.6e10 at N = 8), and the Gram route leaves 7e-10 (N = 8) .. 2e-6 (N = 16)
+        # of non-orthonormality where QR leaves 5e-13 .. 3e-11.
+        R = np.linalg.qr(np.sqrt(m_link)[:, None] * psi[2:], mode="r")
+        T = scipy.linalg.solve_triangular(R, np.eye(psi.shape[1]))
+        lam, V = np.linalg.eigh(T.T @ K @ T)
+        # K-orthogonal by construction; diag(lam) rather than V^T (..) V keeps it symmetric
+        # (the eigen-solution of the pinned chain reads one triangle: an asymmetry of 8e-13
+        # put a rigid mode of a 3-link chain at -2.5e-14 of max omega^2, above 100 eps)
+        psi, K = psi @ T @ V, np.diag(lam)
+    return LinkBasis(family=family, x=x, mass=mass, shapes=psi, stiffness=K)
 
 
 @dataclass(frozen=True)
@@ -246,15 +292,21 @@ def initial_coordinates(model: FfrfModel, bases=None, theta1: float = 0.0, rates
                         amplitude: float | None = None) -> FfrfState:
     """Map :func:`sim.initial.initial_state` onto frames and modal coordinates.
 
-    Each link's bend ``w_i`` (read from the initial state in the link's own frame) is fitted
-    by mass-weighted least squares on the mesh nodes with the link's shapes, plus a rigid
-    rotation about the joint for the families whose shapes turn there (pinned-free,
-    mass-augmented, free-free); the frame takes that rotation, its origin is the joint.  Link i+1's joint is where the *fitted*
-    link i puts its tip, so the pins hold exactly at t = 0.  For the default basis the fit
-    is exact (its static mode is the initial shape), so the state is that of
-    :mod:`sim.initial` to round-off; other bases differ from it by their truncation
-    residual.  Velocities: each link rotates rigidly about its inboard joint at
-    Omega_i = theta_1' + ... + theta_i'; modal rates zero.
+    Each link's bend ``w_i`` (read from the initial state in the link's own frame, whose
+    axis is the root tangent) is fitted by mass-weighted least squares on the mesh nodes with
+    the link's shapes plus a rigid rotation ``delta_i x`` about the joint; the frame takes
+    that rotation (no basis has a root-tangent frame, see :func:`link_basis`), its origin is
+    the joint.  Link i+1's joint is where the *fitted* link i puts its tip, so the pins hold
+    exactly at t = 0.  For the default basis the fit is exact (the initial shape, the static
+    mode, lies in the span of the shapes and the rotation), and the state differs from that
+    of :mod:`sim.initial` only at second order in the frame's turn: with the clamped
+    families the frame turns by ``delta_i = 0.825 A / L_i`` (``int xi w / int xi^2`` of the
+    shared bend), and a frame turned by delta carrying ``w - delta x`` puts the points off
+    by ~ delta w + x delta^2 / 2 axially and O(delta^3) transversely (measured 0.94 A^2 / L
+    on 2 uniform links, 1.3 A^2 / L on 3: each link's offset moves the next joint).  Other
+    bases differ from the shared state by their truncation residual as well.  Velocities:
+    each link rotates rigidly about its inboard joint at Omega_i = theta_1' + ... +
+    theta_i'; modal rates zero.
     """
     chain = model.chain
     bases = model.link_bases() if bases is None else bases
@@ -270,12 +322,10 @@ def initial_coordinates(model: FfrfModel, bases=None, theta1: float = 0.0, rates
         Om = st[i]["omega"]
         local = (st[i]["pos"] - st[i]["origin"]) @ _rot(a)  # rows: (x, w) in link frame
         w = local[:, 1]
-        turn = b.frame_turns
-        A = np.hstack([b.shapes] + ([b.x[:, None]] if turn else []))
+        A = np.column_stack([b.shapes, b.x])
         sw = np.sqrt(b.mass)
         coef = np.linalg.lstsq(A * sw[:, None], w * sw, rcond=None)[0]
-        q = coef[:b.modes]
-        delta = coef[-1] if turn else 0.0
+        q, delta = coef[:b.modes], coef[-1]
         ang = a + delta
         R = _rot(ang)
         origin = joint  # every shape vanishes at x = 0

@@ -157,11 +157,17 @@ def test_tip_mass_is_carried():
 
 def test_ffrf_family_shapes_vanish_at_the_joint_and_are_orthonormal():
     """Every shape is joint-relative (zero at x = 0); all but free-free's (shifted by
-    phi(0)) keep the family's mass-orthonormality on the quadrature nodes."""
+    phi(0)) keep the family's mass-orthonormality on the quadrature nodes; the clamped
+    families' shapes are moved off the root tangent (orthogonal to the joint rotation)."""
     link = CHAINS["2PF-0"].links[0]
     for fam in exudyn_ffrf.BASES:
         b = exudyn_ffrf.link_basis(link, fam, 6, aug_mass=0.7)
         assert np.all(np.abs(b.shapes[0]) < 1e-14)
+        if fam in ("clamped-free-static", "clamped-free"):
+            # no root-tangent frame: no mass-weighted moment of the shapes about the joint
+            # (round-off of the Rayleigh-Ritz step: 1e-12 measured, the static mode being
+            # nearly in the span of the cantilever modes)
+            assert np.max(np.abs((b.x * b.mass) @ b.shapes)) < 1e-11
         if fam == "free-free":
             continue
         M = b.shapes[2:].T @ (b.mass[2:, None] * b.shapes[2:])

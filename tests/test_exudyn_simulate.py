@@ -61,20 +61,39 @@ def test_ancf_initial_state_is_the_shared_one_unstretched():
                        st.reference[0][-1, :2] + st.displacement[0][-1, :2], atol=1e-15)
 
 
-def test_ffrf_default_basis_reproduces_the_initial_state_exactly():
+def test_ffrf_default_basis_reproduces_the_initial_state_to_second_order():
+    """The shared bend lies in the span of the default shapes and the frame rotation, so the
+    fit is exact; the frame is the joint's mean-rotation axis, not the root tangent, so it
+    turns by delta = 0.825 A / L (int xi w dxi / int xi^2 dxi for the shared bend) and the
+    points move by O(A^2 / L): measured 0.94 A^2 / L, the same at A = 1e-3 and 1e-4."""
     model = exudyn_ffrf.FfrfModel(COAST)
     bases = model.link_bases()
-    st = exudyn_ffrf.initial_coordinates(model, bases, theta1=0.2, rates=RATES, amplitude=1e-3)
-    ref = initial_state(COAST, [b.x for b in bases], theta1=0.2, rates=RATES, amplitude=1e-3)
-    for i, b in enumerate(bases):
-        x, y, ang = st.frames[i]
-        c, s = math.cos(ang), math.sin(ang)
-        loc = np.column_stack([b.x, b.shapes @ st.modal[i]])
-        pos = np.array([x, y]) + loc @ np.array([[c, s], [-s, c]])
-        assert np.max(np.abs(pos - ref[i]["pos"])) < 1e-14
-        assert ang == pytest.approx(ref[i]["angle"], abs=1e-15)
-        assert st.frame_rates[i][2] == pytest.approx(ref[i]["omega"])
-        assert np.allclose(st.frame_rates[i][:2], ref[i]["vel"][0], atol=1e-15)
+    err = {}
+    for A in (1e-3, 1e-4):
+        st = exudyn_ffrf.initial_coordinates(model, bases, theta1=0.2, rates=RATES, amplitude=A)
+        ref = initial_state(COAST, [b.x for b in bases], theta1=0.2, rates=RATES, amplitude=A)
+        e = []
+        for i, b in enumerate(bases):
+            x, y, ang = st.frames[i]
+            c, s = math.cos(ang), math.sin(ang)
+            w = b.shapes @ st.modal[i]
+            pos = np.array([x, y]) + np.column_stack([b.x, w]) @ np.array([[c, s], [-s, c]])
+            e.append(np.max(np.linalg.norm(pos - ref[i]["pos"], axis=1)))
+            # the frame's definition: no mass-weighted moment of the deflection about the joint
+            assert abs((b.x * b.mass) @ w) < 1e-15 * A
+            assert ang - ref[i]["angle"] == pytest.approx(0.825 * A, rel=1e-9)
+            assert st.frame_rates[i][2] == pytest.approx(ref[i]["omega"])
+            # the root moves with the fitted (not the shared) tip of the inboard link
+            assert np.allclose(st.frame_rates[i][:2], ref[i]["vel"][0], atol=2 * A ** 2)
+            if i:  # the pin holds: link i starts where the fitted link i-1 ends
+                xp, yp, ap = st.frames[i - 1]
+                wp = bases[i - 1].shapes[1] @ st.modal[i - 1]
+                tip = np.array([xp, yp]) + np.array([[math.cos(ap), -math.sin(ap)],
+                                                     [math.sin(ap), math.cos(ap)]]) @ [1.0, wp]
+                assert np.allclose([x, y], tip, atol=1e-15)
+        err[A] = max(e) / A ** 2
+    assert 0.5 < err[1e-3] < 1.2
+    assert err[1e-4] == pytest.approx(err[1e-3], rel=1e-2)
 
 
 @pytest.mark.parametrize("model", ["ancf", "ffrf"])
@@ -84,9 +103,17 @@ def test_history_starts_at_the_initial_state(model):
     h = run(theta1=0.3, rates=RATES, duration=0.01, step=1e-3)
     assert h.ok and h.model == model
     assert h.stats["steps"] == 10 and len(h.t) == 11
-    assert np.allclose(h.joint_angles[0], [0.3, 30 * DEG], atol=1e-14)
+    angles = np.array([0.3, 30 * DEG])
+    if model == "ffrf":
+        # FFRF joint angles are its frames, which turn off the root tangents by O(A / L)
+        st = exudyn_ffrf.initial_coordinates(exudyn_ffrf.FfrfModel(COAST, modes=4), theta1=0.3,
+                                             rates=RATES)
+        frames = np.diff([f[2] for f in st.frames], prepend=0.0)
+        assert np.allclose(frames, angles, atol=st.amplitude / COAST.links[0].length)
+        angles = frames
+    assert np.allclose(h.joint_angles[0], angles, atol=1e-14)
     tip0 = initial_state(COAST, [[0.0], [1.0]], theta1=0.3, rates=RATES)[1]["pos"][-1]
-    assert np.allclose(h.tip[0], tip0, atol=1e-7)  # ANCF: the foreshortening of 2 links
+    assert np.allclose(h.tip[0], tip0, atol=1e-7)  # ANCF: the foreshortening; FFRF: the frames' turn
     assert h.energy[0] == pytest.approx(h.signals["kinetic_energy"][0] + h.signals["potential_energy"][0])
 
 
@@ -119,6 +146,21 @@ def test_torque_free_coast_conserves_energy_to_order_h2(model):
     assert coarse.ok and fine.ok
     assert fine.energy_drift() < 1e-6
     assert 3.0 < coarse.energy_drift() / fine.energy_drift() < 5.0
+
+
+@pytest.mark.parametrize("step", [2e-3, 1e-3])
+def test_default_basis_free_vibration_conserves_energy(step):
+    """The default (clamped-free-static, 8 modes) chain at 90 deg vibrating from a large bend
+    (A = 8e-4), torque-free, rho_inf = 1, 20 s.  Measured: energy drift 2.1e-7 (h = 2e-3) and
+    5.2e-8 (h = 1e-3).  With root-tangent frames (before the basis moved its frames to the
+    joints' mean-rotation axes) the same runs failed in Newton at t = 3.5 s (drift 1.3e3)
+    and t = 16.5 s (drift 0.93): the pins' spurious velocity mode of the index-3 trapezoidal
+    rule grew exponentially (see the module docstring of sim.exudyn_ffrf)."""
+    chain = Chain.uniform(2, "pinned-free", theta=90 * DEG)
+    h = exudyn_ffrf.simulate(chain, amplitude=8e-4, duration=20.0, step=step)
+    assert h.settings["basis"] == "clamped-free-static" and h.settings["modes"] == 8
+    assert h.ok, h.status
+    assert h.energy_drift() < 1e-6
 
 
 def test_numerical_damping_dissipates():
