@@ -62,7 +62,14 @@ positions agree to 1e-14; energy error 0.93 and a Newton failure at 16.5 s (h = 
 constraints suppress the growth; one link on a ground pin, or the native model (minimal
 coordinates, no constraints) with the same root-tangent shapes, does not blow up.  With the
 frames moved the same runs conserve energy to 2e-8 .. 4e-7 at every h from 2e-3 to
-2.5e-4, with 2 instead of 5-6 Newton iterations per step.
+2.5e-4, with 2 instead of 5-6 Newton iterations per step, and the slow-sweep coast
+(0 -> 90 deg in 60 s), which root-tangent frames failed at 6.4 s, keeps its energy to 1.9e-5.
+
+What is left: a fast coast (rates 0.5 and -1.0 rad/s from 90 deg, 20 s, A = 8e-4) still
+pumps the same period-two mode, slowly and in every basis (the pins' Jacobians turn with
+the frames; ANCF, whose pins are linear in its coordinates, shows nothing: 2.6e-6).  Energy
+error at 20 s, h = 1e-3: 4.8e-3 (``clamped-free-static``; 1.2e-3 at h = 5e-4), 4.3e-4
+(``pinned-free``), 4.0e-5 (``mass-augmented``); rho_inf = 0.99 removes it (1.8e-6).
 
 The frame node is a ``NodeRigidBodyRxyz``; its z translation and x, y rotations are held
 by ``CoordinateConstraint``s, so each link keeps 3 rigid coordinates (x, y and the angle
