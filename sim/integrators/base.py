@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import time
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +25,7 @@ class NonFiniteError(ArithmeticError):
     """A problem function returned a non-finite value (raised inside an integrator)."""
 
 
-class SecondOrderProblem:
+class SecondOrderProblem(ABC):
     """``M(t, q) q'' = f(t, q, q')`` with optional work-like integrals.
 
     Subclasses implement :meth:`mass_force`; the other methods have defaults derived from it
@@ -43,9 +44,9 @@ class SecondOrderProblem:
     nq: int = 0
     naux: int = 0
 
+    @abstractmethod
     def mass_force(self, t, q, qd):
         """Return ``(M, f)``: the (nq, nq) mass matrix and the (nq,) force vector."""
-        raise NotImplementedError
 
     def accel(self, t, q, qd):
         """``q'' = M^-1 f``."""
@@ -120,7 +121,7 @@ class IntegrationResult:
         return self.status == "ok"
 
 
-class Integrator:
+class Integrator(ABC):
     """Base class: integrate a :class:`SecondOrderProblem` over ``t_span``.
 
     Parameters
@@ -169,14 +170,17 @@ class Integrator:
         self.t = t0
 
     # -- to be provided by subclasses ---------------------------------------------------------
+    @abstractmethod
     def _start(self):
-        raise NotImplementedError
+        """Prepare the first step from ``q0``, ``qd0`` at ``t0``."""
 
+    @abstractmethod
     def _step(self):
-        raise NotImplementedError
+        """Advance ``self.t`` by one (accepted) step; raise on failure."""
 
+    @abstractmethod
     def _sample(self, t):
-        raise NotImplementedError
+        """``(q, qd, aux)`` at an output time ``t`` inside the last step."""
 
     def _output_times(self):
         dt = self.dt_out if self.dt_out is not None else (self.t_end - self.t0) / 200.0
