@@ -73,7 +73,7 @@ class TimeHistory:
             "t_final": float(self.t[-1]) if len(self.t) else None,
             "tip_final": self.tip[-1].tolist() if len(self.tip) else None,
             "energy_drift": self.energy_drift(),
-            **{k: v for k, v in self.stats.items()},
+            **self.stats,
         }
 
     def columns(self) -> dict:

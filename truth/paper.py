@@ -161,6 +161,14 @@ def eq32(chain: Chain, omega, scaled: bool = True):
     return psm * PP[..., 1] + Q[..., 1] * PP[..., 0] * PF[..., 1] * np.cos(t2) ** 2
 
 
+def require_printed(chain: Chain) -> None:
+    """Raise ValueError unless the paper prints a characteristic equation for ``chain``."""
+    if chain.ends not in PRINTED:
+        raise ValueError(f"ends: the paper prints no characteristic equation for {chain.ends!r}; "
+                         f"--form paper supports {', '.join(PRINTED)}")
+    _require(chain)
+
+
 # -- n links ---------------------------------------------------------------------------------
 def nlink(chain: Chain, omega, theta=None, scaled: bool = True):
     """The n-link recursions (eqs 36-41) multiplied out into a pole-free product form.
@@ -183,11 +191,8 @@ def nlink(chain: Chain, omega, theta=None, scaled: bool = True):
     theta : array (..., n-1), optional
         Angles theta_2..theta_n per frequency (for batched sweeps); default the chain's.
     """
+    require_printed(chain)
     ends = chain.ends
-    if ends not in PRINTED:
-        raise ValueError(f"ends: the paper prints no characteristic equation for {ends!r}; "
-                         f"--form paper supports {', '.join(PRINTED)}")
-    _require(chain)
     omega = np.asarray(omega, dtype=float)
     Q, mw2, PP, PF, FF = _terms(chain, omega, scaled)
     n = chain.n

@@ -77,10 +77,11 @@ def find_roots(count, refine, upper, nb: int, K: int):
         valid = ~np.isnan(mids)[:, :, None]
         m3 = np.broadcast_to(mids[:, :, None], above.shape)
         c3 = np.broadcast_to(cnts[:, :, None], above.shape)
-        upd_hi = np.where(valid & above, m3, np.inf).min(axis=1)
-        upd_lo = np.where(valid & ~above, m3, -np.inf).max(axis=1)
-        j_hi = np.where(valid & above, m3, np.inf).argmin(axis=1)
-        j_lo = np.where(valid & ~above, m3, -np.inf).argmax(axis=1)
+        cand_hi = np.where(valid & above, m3, np.inf)
+        cand_lo = np.where(valid & ~above, m3, -np.inf)
+        j_hi, j_lo = cand_hi.argmin(axis=1), cand_lo.argmax(axis=1)
+        upd_hi = np.take_along_axis(cand_hi, j_hi[:, None, :], axis=1)[:, 0]
+        upd_lo = np.take_along_axis(cand_lo, j_lo[:, None, :], axis=1)[:, 0]
         take_hi = upd_hi < hi
         take_lo = upd_lo > lo
         rows = np.arange(nb)[:, None]

@@ -22,6 +22,7 @@ import numpy as np
 
 from truth.chain import Chain
 from truth.solve import natural_frequencies
+from truth.stiffness import directions
 
 
 def _basis(beta, L, x, d):
@@ -100,9 +101,7 @@ class _System:
         self.chain = chain
         n = chain.n
         self.n = n
-        phi = np.asarray(chain.absolute_angles)
-        self.e = np.stack([np.cos(phi), np.sin(phi)], axis=-1)
-        self.nrm = np.stack([-np.sin(phi), np.cos(phi)], axis=-1)
+        self.e, self.nrm = directions(chain)
         # Force unknowns: (key, column) for the pin forces, 2 columns each.
         cols = 5 * n
         self.force_col = {}

@@ -190,7 +190,7 @@ def natural_frequencies(chain: Chain, count: int = 10, max_freq: float | None = 
     if not isinstance(chain, Chain):
         raise ValueError(f"chain must be a Chain, got {type(chain).__name__}")
     if form == "paper":
-        paper.nlink(chain, np.array([1.0]))  # raises if no printed form exists
+        paper.require_printed(chain)
     roots, dz = _solve_group((chain,), count, max_freq, form)
     w = roots[0]
     w = w[np.isfinite(w)]
@@ -218,7 +218,7 @@ def sweep(chain: Chain, theta, count: int = 10, form: str = "exact") -> TruthSwe
                          f"got {np.shape(theta)}")
     chains = tuple(chain.with_theta(tuple(t)) for t in th)  # validates every angle
     if form == "paper":
-        paper.nlink(chain, np.array([1.0]))
+        paper.require_printed(chain)
     kin = "exact" if form == "exact" else "paper"
     dzs = np.array([null_space_size(c, kin) for c in chains])
     out = np.full((len(chains), count), np.nan)

@@ -91,7 +91,8 @@ def pinned_pinned_count(x):
     return np.maximum(j, 0.0).astype(np.int64)
 
 
-def _directions(chain: Chain):
+def directions(chain: Chain):
+    """Unit axes e_i and normals n_i of the links' undeformed axes, shape (n, 2) each."""
     phi = np.asarray(chain.absolute_angles)
     e = np.stack([np.cos(phi), np.sin(phi)], axis=-1)      # (n, 2) link axes
     nrm = np.stack([-np.sin(phi), np.cos(phi)], axis=-1)   # (n, 2) link normals
@@ -103,7 +104,7 @@ def constraint_matrix(chain: Chain, kinematics: str = "exact") -> np.ndarray:
     if kinematics not in KINEMATICS:
         raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
     n = chain.n
-    e, _ = _directions(chain)
+    e, _ = directions(chain)
     rows = []
 
     def row(pairs):
@@ -212,7 +213,7 @@ class ChainOperator:
 
 def _single(chain: Chain, kinematics: str):
     T = null_space(constraint_matrix(chain, kinematics))
-    e, nrm = _directions(chain)
+    e, nrm = directions(chain)
     n, dz = chain.n, T.shape[1]
     A = np.zeros((n, dz, dz))
     G = np.zeros((n, dz, dz))
