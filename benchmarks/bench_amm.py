@@ -67,8 +67,8 @@ def kernel_cost(model: AMMModel, calls: int) -> dict:
     q0, qd0 = model.initial_coordinates(0.0, np.linspace(0.5, -1.0, model.n))
     Q = np.zeros(model.nq)
     out = {}
-    loops = (("numba", lambda: amm_kernel.mass_force(q0, qd0, Q, *model._args)),
-             ("numpy", lambda: amm_kernel.mass_force.py_func(q0, qd0, Q, *model._args)))
+    loops = (("numba", lambda: amm_kernel.mass_force(q0, qd0, Q, *model.kernel_args)),
+             ("numpy", lambda: amm_kernel.mass_force.py_func(q0, qd0, Q, *model.kernel_args)))
     for name, fn in loops:
         fn()  # compile / warm up
         reps = []
@@ -79,11 +79,11 @@ def kernel_cost(model: AMMModel, calls: int) -> dict:
             reps.append((time.perf_counter() - t0) / calls)
         out[name] = 1e6 * float(np.min(reps))
     # as the compiled loops see it: no call from Python
-    _repeat_mass_force(1, q0, qd0, Q, model._args)
+    _repeat_mass_force(1, q0, qd0, Q, model.kernel_args)
     reps = []
     for _ in range(5):
         t0 = time.perf_counter()
-        _repeat_mass_force(calls, q0, qd0, Q, model._args)
+        _repeat_mass_force(calls, q0, qd0, Q, model.kernel_args)
         reps.append((time.perf_counter() - t0) / calls)
     out["in_loop"] = 1e6 * float(np.min(reps))
     return out

@@ -98,9 +98,9 @@ def _rhs_cost(model, reps=20000):
 
     q0, qd0 = model.initial_coordinates(0.0, None, 1e-4)
     Qe = -(model.K @ q0)
-    loop(10, q0, qd0, Qe, model._args)
+    loop(10, q0, qd0, Qe, model.kernel_args)
     t = time.process_time()
-    loop(reps, q0, qd0, Qe, model._args)
+    loop(reps, q0, qd0, Qe, model.kernel_args)
     return 1e6 * (time.process_time() - t) / reps
 
 
