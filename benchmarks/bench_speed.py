@@ -1,18 +1,28 @@
-"""Speed of flexchain against the goals of issue 14, one row group per part.
+"""Speed of flexchain against the goals of issue 14, side by side in one run.
 
-Row groups (``--only NAME``; each is one function ``NAME_rows(repeat) -> list of rows``):
+Row groups (``--only NAME``, repeatable; default: all, in this order):
 
 * ``truth``: end-to-end calls through ``import flexchain``: ``natural_frequencies`` of a
   2-link chain (10 roots), a 181-angle ``sweep`` (per configuration), a 10-link chain, and
-  for scale the paper's printed form, 100 roots, a 4-link sweep.
+  for scale the paper's printed form, 100 roots, a 4-link sweep.  Every figure is, per call
+  (each configuration of a row timed on its own), the best of ``--repeat`` timed runs after
+  one warm-up (wall time, and process CPU time beside it).  ``--compare DIR`` runs these rows
+  on the code in DIR (a checkout, e.g. main) in a subprocess and prints both side by side.
+* ``native``: the compiled generalized-alpha step against n (links, N = 5) and N (modes per
+  link, n = 2), with the log-log fits and plot (``bench_speed_cost.png``), and the native
+  settings of the fixed-angle FFT scene (2 links, theta_2 = 45 deg, 20 s) with the worst error
+  of its first six frequencies against the exact chain and the time per simulated second.
+* ``exudyn``: Exudyn's solver settings screened per model and mesh, then the same scene with
+  the fastest settings of the screen, each row with the error it reached.
 
-Every figure is, per call (each configuration of a row timed on its own), the best of
-``--repeat`` timed runs after one warm-up (wall time, and process CPU time beside it), with
-one BLAS thread (set below, before numpy loads).  ``--compare DIR`` runs the same rows on the
-code in DIR (a checkout, e.g. main) in a subprocess and prints both side by side.  Prints a
-markdown table, writes ``benchmarks/results/bench_speed_<group>.csv`` and states the machine.
+The measurements are those of ``bench_speed_native.py`` (one implementation); this script
+runs them together and ends with the goals table: each goal of issue 14, the figure measured
+in this run and whether it is met (wall time; CPU time beside it, the run's own cost when the
+machine is shared).  Every table is printed, ``benchmarks/results/bench_speed.md`` holds them
+all and ``bench_speed_<table>.csv`` each; one BLAS thread (set below, before numpy loads); the
+machine and its load average are stated.
 
-Run: ``PYTHONPATH=. python benchmarks/bench_speed.py [--only truth] [--compare /work/main]``.
+Run: ``PYTHONPATH=. python benchmarks/bench_speed.py [--only truth] [--quick] [--compare /work/main]``.
 """
 from __future__ import annotations
 
@@ -24,6 +34,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import csv  # noqa: E402
 import json  # noqa: E402
+import math  # noqa: E402
 import platform  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
@@ -122,14 +133,99 @@ def truth_rows(repeat: int) -> list[dict]:
     return rows
 
 
-ROW_GROUPS = {"truth": truth_rows}
+# -- native and Exudyn: the measurements of bench_speed_native.py --------------------------------
+def _bsn():
+    import bench_speed_native  # sibling script; imports numba and Exudyn, so only when asked
+    return bench_speed_native
+
+
+def native_tables(repeat: int, quick: bool, out_dir: str) -> dict:
+    """Per-step cost against n and N (with fits and plot) and the native scene rows."""
+    bsn = _bsn()
+    steps = bsn.per_step_rows(repeat, quick)
+    fits = bsn.fit_exponents(steps)
+    bsn.plot(steps, fits, os.path.join(out_dir, "bench_speed_cost.png"))
+    truth = natural_frequencies_of_scene(bsn)
+    scene = [bsn.native_scene_row(label, kw, truth, repeat)
+             for label, kw in bsn.native_configs(quick)]
+    return {"per_step": steps, "fits": fits, "scene_native": scene}
+
+
+def exudyn_tables(repeat: int, quick: bool, out_dir: str) -> dict:
+    """Exudyn's settings screen and the scene with the fastest screened settings."""
+    bsn = _bsn()
+    screen = bsn.exudyn_settings_rows(repeat, quick)
+    fastest = bsn.fastest_settings(screen)
+    truth = natural_frequencies_of_scene(bsn)
+    scene = [bsn.exudyn_scene_row(kind, size, step, fastest[(kind, size)], truth, 1)
+             for kind, size, step in bsn.exudyn_configs(quick) if (kind, size) in fastest]
+    return {"exudyn_settings": screen, "scene_exudyn": scene}
+
+
+def natural_frequencies_of_scene(bsn) -> np.ndarray:
+    return flexchain.natural_frequencies(bsn.scene_chain(), count=bsn.COUNT + 1).frequencies
+
+
+def _goal(goal, measured, cpu, unit, limit, better="below", note=""):
+    ok = measured <= limit if better == "below" else measured >= limit
+    return {"goal": goal, "measured": measured, "cpu": cpu, "unit": unit,
+            "limit": f"{'<=' if better == 'below' else '>='} {limit:g}",
+            "meets": "yes" if ok else "NO", "note": note}
+
+
+def goal_rows(tables: dict) -> list[dict]:
+    """Each goal of issue 14 that this run measured, with the figure and the verdict."""
+    out = []
+    truth = {r["case"]: r for r in tables.get("truth", [])}
+    for case, goal in (("2-link pinned-free, natural_frequencies", "truth: one configuration"),
+                       ("2-link pinned-free, sweep of 181 angles", "truth: sweep, per configuration"),
+                       ("10-link pinned-free, natural_frequencies", "truth: n = 10 links")):
+        if case in truth:
+            r = truth[case]
+            out.append(_goal(goal, r["ms_per_config"], r["cpu_ms_per_config"], "ms", r["goal_ms"]))
+    two = [r for r in tables.get("per_step", []) if r["n"] == 2 and r["N"] == 5]
+    for r in two:
+        for newton in ("reference", "modified"):
+            out.append(_goal(f"native: generalized-alpha step, n = 2, N = 5, {newton} Newton",
+                             r[f"wall_us_per_step_{newton}"], r[f"us_per_step_{newton}"], "us",
+                             10.0))
+    native = tables.get("scene_native", [])
+    ok6 = [r for r in native if r["worst_error"] <= 1e-6]
+    if native:
+        if ok6:
+            best = min(ok6, key=lambda r: r["wall_s_per_sim_s"])
+            out.append(_goal("Pareto: cheapest native run at 1e-6 (6 frequencies)",
+                             best["wall_s_per_sim_s"], best["s_per_sim_s"], "s per simulated s",
+                             0.05, note=best["setting"]))
+        else:
+            out.append({"goal": "Pareto: cheapest native run at 1e-6 (6 frequencies)",
+                        "measured": float("nan"), "cpu": float("nan"), "unit": "s per simulated s",
+                        "limit": "<= 0.05", "meets": "NO", "note": "no native row reached 1e-6"})
+    if native and tables.get("scene_exudyn"):
+        for v in _bsn().versus_rows(native + tables["scene_exudyn"]):
+            ratio = v["ratio"]
+            note = (f"native {v['native']}; Exudyn {v['exudyn']}" if math.isfinite(ratio) else
+                    f"native {v['native']}; Exudyn: {v['exudyn']} among the screened rows")
+            out.append({"goal": f"ahead of Exudyn at {v['level']:g}: Exudyn / native time",
+                        "measured": ratio, "cpu": ratio, "unit": "ratio (CPU time)",
+                        "limit": ">= 10", "meets": ("yes" if ratio >= 10 else "NO")
+                        if math.isfinite(ratio) else "no Exudyn row reaches it", "note": note})
+    return out
+
+
+TABLE_GROUPS = {"native": native_tables, "exudyn": exudyn_tables}
+GROUPS = ("truth", "native", "exudyn")
+
+
+def machine_line(info) -> str:
+    return (f"Machine: {info['cores']} cores, {info['cpu']}, {info['os']}; Python "
+            f"{info['python']}, numpy {info['numpy']}, scipy {info['scipy']}, flexchain "
+            f"{info['flexchain']}; BLAS threads {info['blas_threads']}; load average "
+            f"{info['load_avg_1min']} at the start (other jobs share the cores)")
 
 
 def table(rows, info, baseline=None, baseline_label="") -> str:
-    lines = [f"Machine: {info['cores']} cores, {info['cpu']}, {info['os']}; Python "
-             f"{info['python']}, numpy {info['numpy']}, scipy {info['scipy']}, flexchain "
-             f"{info['flexchain']}; BLAS threads {info['blas_threads']}; load average "
-             f"{info['load_avg_1min']} at the start (other jobs share the cores)", ""]
+    lines = []
     head = "| group | case | configs | roots | ms / config | CPU ms / config |"
     rule = "|---|---|---:|---:|---:|---:|"
     if baseline is not None:
@@ -149,50 +245,82 @@ def table(rows, info, baseline=None, baseline_label="") -> str:
     return "\n".join(lines)
 
 
+def write_csv(path, rows, info):
+    """Every row of one table, with the machine in each row (atomic: temporary, then rename)."""
+    keys = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    tmp = path + ".tmp"
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys + list(info))
+        w.writeheader()
+        for r in rows:
+            w.writerow({**r, **info})
+    os.replace(tmp, path)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--only", choices=sorted(ROW_GROUPS), action="append",
+    ap.add_argument("--only", choices=GROUPS, action="append",
                     help="row group(s) to run (default: all)")
-    ap.add_argument("--repeat", type=int, default=30, help="timed runs per call (best is kept)")
+    ap.add_argument("--repeat", type=int, default=None,
+                    help="timed runs per call, best kept (default 30 for truth, 3 for the others)")
+    ap.add_argument("--quick", action="store_true",
+                    help="smaller native and Exudyn grids, one repeat (the truth rows unchanged)")
     ap.add_argument("--compare", metavar="DIR", default=None,
-                    help="also run the rows on the checkout in DIR (side by side)")
-    ap.add_argument("--json", action="store_true", help="print the rows as JSON only")
+                    help="also run the truth rows on the checkout in DIR (side by side)")
+    ap.add_argument("--json", action="store_true", help="print the truth rows as JSON only")
     ap.add_argument("--out-dir", default=os.path.join(HERE, "results"))
     args = ap.parse_args(argv)
-    if args.repeat < 1:
+    if args.repeat is not None and args.repeat < 1:
         raise SystemExit("--repeat must be an integer >= 1")
-    groups = args.only or sorted(ROW_GROUPS)
+    groups = [g for g in GROUPS if g in (args.only or GROUPS)]
     info = machine()
-    for g in groups:
-        rows = ROW_GROUPS[g](args.repeat)
+    os.makedirs(args.out_dir, exist_ok=True)
+    tables, text = {}, [machine_line(info) + "\n"]
+    if not args.json:
+        print(text[0], flush=True)
+
+    def emit(name, rows, rendered):
+        tables[name] = rows
+        text.append(f"### {name}\n\n{rendered}\n")
+        print(f"### {name}\n\n{rendered}\n", flush=True)
+        if rows:
+            write_csv(os.path.join(args.out_dir, f"bench_speed_{name}.csv"), rows, info)
+        if not args.json:  # what was measured survives a later failure
+            _atomic_text(os.path.join(args.out_dir, "bench_speed.md"), "\n".join(text))
+
+    if "truth" in groups:
+        repeat = args.repeat or 30
+        rows = truth_rows(repeat)
         if args.json:
             print(json.dumps(rows))
-            continue
+            return
         baseline = None
         if args.compare:
             env = dict(os.environ, PYTHONPATH=os.path.abspath(args.compare))
-            out = subprocess.run([sys.executable, os.path.abspath(__file__), "--only", g,
-                                  "--repeat", str(args.repeat), "--json"],
+            out = subprocess.run([sys.executable, os.path.abspath(__file__), "--only", "truth",
+                                  "--repeat", str(repeat), "--json"],
                                  env=env, capture_output=True, text=True, check=True).stdout
             baseline = json.loads(out.strip().splitlines()[-1])
-        print(table(rows, info, baseline, os.path.basename(os.path.normpath(args.compare or ""))))
-        os.makedirs(args.out_dir, exist_ok=True)
-        path = os.path.join(args.out_dir, f"bench_speed_{g}.csv")
-        base = {(r["group"], r["case"]): r for r in baseline or []}
-        with open(path, "w", newline="") as f:
-            fields = list(rows[0]) + (["baseline_ms_per_config"] if baseline else []) + list(info)
-            w = csv.DictWriter(f, fieldnames=fields)
-            w.writeheader()
-            for r in rows:
-                extra = {}
-                if baseline:
-                    b = base.get((r["group"], r["case"]))
-                    extra["baseline_ms_per_config"] = f"{b['ms_per_config']:.5f}" if b else ""
-                goal = "" if r["goal_ms"] is None else r["goal_ms"]
-                w.writerow({**r, "ms_per_config": f"{r['ms_per_config']:.5f}",
-                            "cpu_ms_per_config": f"{r['cpu_ms_per_config']:.5f}",
-                            "goal_ms": goal, **extra, **info})
-        print(f"\nwrote {path}")
+        label = os.path.basename(os.path.normpath(args.compare or ""))
+        emit("truth", rows, table(rows, info, baseline, label))
+    for g in groups:
+        if g in TABLE_GROUPS:
+            repeat = 1 if args.quick else (args.repeat or 3)
+            for name, rows in TABLE_GROUPS[g](repeat, args.quick, args.out_dir).items():
+                emit(name, rows, _bsn().table(name, rows).split("\n", 2)[-1])
+    goals = goal_rows(tables)
+    if goals:
+        emit("goals", goals, _bsn().table("goals", goals).split("\n", 2)[-1])
+    print(f"wrote {args.out_dir}/bench_speed.md and bench_speed_<table>.csv")
+
+
+def _atomic_text(path, text):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
 
 
 if __name__ == "__main__":
