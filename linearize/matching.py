@@ -29,16 +29,22 @@ DRIFT_SAMPLES = 33
 WIDE_PEAKS = 64
 
 
+def run_fields(hist: TimeHistory) -> dict:
+    """The integrator settings a history records: ``method`` (None if unknown), ``step``,
+    ``rho_inf`` and ``stages`` (None where the method has none)."""
+    st, sv = hist.settings, hist.stats
+    return {"method": st.get("integrator"), "step": st.get("step") or sv.get("h"),
+            "rho_inf": st.get("rho_inf", sv.get("rho_inf", 1.0)),
+            "stages": st.get("stages", sv.get("stages"))}
+
+
 def integrator_frequencies(omega, hist: TimeHistory) -> np.ndarray:
     """``omega`` as the history's integrator rings it (the integrator's own
-    ``ringing_frequencies`` with the step and rho_inf the history records)."""
-    name = hist.settings.get("integrator")
-    if name is None:
+    ``ringing_frequencies`` with the step, rho_inf and stages the history records)."""
+    run = run_fields(hist)
+    if run["method"] is None:
         return np.asarray(omega, dtype=float)
-    st, sv = hist.settings, hist.stats
-    step = st.get("step") or sv.get("h")
-    rho_inf = st.get("rho_inf", sv.get("rho_inf", 1.0))
-    return get_method(name).ringing_frequencies(omega, step=step, rho_inf=rho_inf)
+    return get_method(run.pop("method")).ringing_frequencies(omega, **run)
 
 
 @dataclass(frozen=True)
@@ -56,16 +62,27 @@ class RecordBand:
     alias_free : float
         Below this no alias of a line up to ``top`` can fall (rad/s): the Nyquist frequency
         where ``top`` is below it, else ``2 nyquist - top`` (0 if that is negative).
+    fixed_step : bool
+        The record holds every step of a fixed-step method: a denser record needs a shorter
+        step, not a shorter output interval.
+    folded : tuple of float or None
+        In a record of every fixed step, where each of the model's modes that the integrator
+        rings above the Nyquist frequency shows up (rad/s; :func:`folded_lines`), when the
+        history states the model's spectrum (``model_frequencies_rad_s``); None otherwise.
+        Such a record resolves its band: every line's place is known.
     """
 
     nyquist: float
     top: float | None
     alias_free: float
+    fixed_step: bool = False
+    folded: tuple | None = None
 
     @property
     def resolves(self) -> bool:
         # (a record of every generalized-alpha step has top = Nyquist = pi/h, up to rounding)
-        return self.top is not None and self.top <= self.nyquist * (1.0 + 1e-9)
+        return self.folded is not None or (self.top is not None
+                                           and self.top <= self.nyquist * (1.0 + 1e-9))
 
     def warning(self) -> str | None:
         """Why the record cannot resolve the band (None if it can)."""
@@ -74,10 +91,11 @@ class RecordBand:
                     f"above the record's Nyquist frequency {self.nyquist:.4g} rad/s could alias")
         if self.resolves:
             return None
+        denser = (f"--step <= {np.pi / self.top:.3g} s: the outputs fall on the steps" if
+                  self.fixed_step else f"--dt-out <= {np.pi / self.top:.3g} s")
         return (f"the record's Nyquist frequency {self.nyquist:.4g} rad/s is below the "
                 f"{self.top:.4g} rad/s the model rings at: lines above {self.alias_free:.4g} rad/s "
-                "may be aliases and are listed apart (alias_rad_s); record more densely "
-                f"(--dt-out <= {np.pi / self.top:.3g} s)")
+                f"may be aliases and are listed apart (alias_rad_s); record more densely ({denser})")
 
 
 def record_band(hist: TimeHistory, max_frequency: float | None = None) -> RecordBand:
@@ -102,7 +120,46 @@ def record_band(hist: TimeHistory, max_frequency: float | None = None) -> Record
         free = nyq
     else:
         free = max(0.0, 2.0 * nyq - top)
-    return RecordBand(nyquist=float(nyq), top=top, alias_free=float(free))
+    run = run_fields(hist)
+    step = run["step"]
+    fixed = bool(step) and bool(abs((t[-1] - t[0]) / (t.size - 1) - step) <= 1e-6 * step)
+    spectrum = hist.settings.get("model_frequencies_rad_s")
+    folded = None
+    if fixed and spectrum is not None and top is not None and top > nyq * (1.0 + 1e-9):
+        folded = tuple(float(w) for w in folded_lines(spectrum, **run))
+        free = nyq
+    return RecordBand(nyquist=float(nyq), top=top, alias_free=float(free), fixed_step=fixed,
+                      folded=folded)
+
+
+def folded_lines(omega, method: str, step: float, rho_inf: float = 1.0,
+                 stages: int | None = None) -> np.ndarray:
+    """Where a record of every step of the fixed-step ``method`` shows the modes ``omega``
+    (rad/s) that it rings above the Nyquist frequency pi/h: their phase per step
+    ``phi = omega_ringing h``, folded into [0, pi], over h.  (A method without numerical
+    damping, such as Gauss-Legendre, rings a stiff mode at the continuous phase of its Pade
+    map, so a step set by the band folds the stiff modes to anywhere in it.)  Modes the
+    integrator damps without ringing (NaN) are left out; ascending."""
+    ring = get_method(method).ringing_frequencies(np.asarray(omega, dtype=float), step=step,
+                                                  rho_inf=rho_inf, stages=stages)
+    ring = ring[np.isfinite(ring)]
+    phi = ring * step
+    phi = phi[phi > np.pi * (1.0 + 1e-9)]
+    return np.sort(np.abs((phi + np.pi) % (2.0 * np.pi) - np.pi) / step)
+
+
+def folded_collision(folded, truth, bin_width: float, nyquist: float) -> str | None:
+    """Why a record cannot tell a compared frequency from a folded stiff mode (None if it
+    can): a folded line (:func:`folded_lines`) within two FFT bins of one of ``truth``."""
+    tr = np.asarray(truth, dtype=float)
+    hits = [(k, w) for k, f in enumerate(tr) for w in (() if folded is None else folded)
+            if abs(w - f) <= 2.0 * bin_width]
+    if not hits:
+        return None
+    k, w = hits[0]
+    return (f"a stiff mode the integrator rings above the Nyquist frequency {nyquist:.4g} "
+            f"rad/s folds to {w:.5g} rad/s, within two FFT bins of compared frequency {k + 1} "
+            f"({tr[k]:.5g} rad/s): the record cannot tell them apart (another --step moves it)")
 
 
 def truth_drift(hist: TimeHistory, truth, count: int) -> str | None:
@@ -237,8 +294,8 @@ class Identification:
     band : RecordBand or None
         What the record resolves (:func:`record_band`).
     aliases : list of Peak
-        Peaks above ``band.alias_free`` in a record that cannot resolve the band: possibly
-        aliases, never among :attr:`peaks`.
+        Peaks above ``band.alias_free`` in a record that cannot resolve the band, or on a
+        folded stiff mode (``band.folded``): possibly aliases, never among :attr:`peaks`.
     warnings : tuple of str
         Why the comparison is not to be trusted: the record cannot resolve the band, the
         reference angles moved (:func:`truth_drift`).
@@ -334,12 +391,18 @@ def identify(hist: TimeHistory, count: int = 4, *, truth=None, linearized=None,
                                          min_snr=min_snr, detrend=detrend))
     found = [replace(p, combination=in_rad_s(p.combination, found)) for p in found]
     # never list an alias: in a record that cannot resolve the band, lines above the
-    # alias-free limit are set apart
-    aliases = [p for p in found if p.frequency > band.alias_free] if not band.resolves else []
+    # alias-free limit are set apart; in a record of every fixed step, the folded stiff modes
+    bins = 2 * np.pi / (t[-1] - t[0] + (t[1] - t[0]))
+    if band.folded:
+        aliases = [p for p in found
+                   if any(abs(p.frequency - w) <= 3.0 * p.uncertainty + bins for w in band.folded)]
+    else:
+        aliases = [p for p in found if p.frequency > band.alias_free] if not band.resolves else []
     peaks = _tones_from_above(t, x, [p for p in found if p not in aliases], band, top,
                               min_snr, detrend)
     truth_match, peaks = match_modes(peaks, tr[:count], rtol)
-    warnings = tuple(w for w in (band.warning(),) if w)
+    warnings = tuple(w for w in (band.warning(),
+                                 folded_collision(band.folded, tr[:count], bins, band.nyquist)) if w)
     lin = disc = None
     if linearized is not None:
         lw = np.asarray(linearized, dtype=float)[:count]
@@ -347,7 +410,7 @@ def identify(hist: TimeHistory, count: int = 4, *, truth=None, linearized=None,
         disc = match_modes(peaks, integrator_frequencies(lw, hist), rtol)[0]
     return Identification(model=hist.model, peaks=peaks, truth=truth_match,
                           linearized=lin, discrete=disc, signals=names,
-                          bin_width=2 * np.pi / (t[-1] - t[0] + (t[1] - t[0])), angles=angles,
+                          bin_width=bins, angles=angles,
                           status=status_with(hist.status, warnings), band=band,
                           aliases=aliases, warnings=warnings)
 

@@ -265,7 +265,7 @@ def calibrated_cost(cand: Candidate, chain: Chain, duration: float) -> float:
     if key not in _COST_CACHE:
         T = CALIBRATION_S if step is None else min(CALIBRATION_S, CALIBRATION_STEPS * step)
         model = cand.build(chain)
-        model.simulate(cand.run_spec(T / 50), InitialState())  # compiles (numba), untimed
+        model.simulate(cand.run_spec(tradeoff.warm_up(T, step)), InitialState())  # untimed
         hist = model.simulate(cand.run_spec(T), InitialState())
         wall = float(hist.stats.get("wall_s", math.nan))
         build = float(hist.stats.get("build_s", 0.0) or 0.0)
@@ -293,11 +293,17 @@ def time_predictions(chain: Chain, angles_deg, count: int, tolerance: float, dur
         lins = [cand.build(c).linearize(count, of_run=True).frequencies for c in chains]
         if any(len(w) < count for w in lins):
             continue
+        spectra = None
         for rung in tradeoff.run_ladder(get_model(cand.model), omega_top, fast_coast):
             tc = cand.with_run(**rung)
             errs = [tradeoff.ringing_error(tc, w, t[:count]) + res for w, t in zip(lins, truths)]
-            if max(errs) <= tolerance:
-                kept.append((tc, errs))
+            if max(errs) > tolerance:
+                continue
+            if "step" in rung:  # a record of every step: no folded stiff mode on a compared one
+                spectra = spectra or [cand.build(c).spectrum() for c in chains]
+                if tradeoff.folds_onto_band(tc, spectra, truths, count, duration):
+                    continue
+            kept.append((tc, errs))
     out = []
     with tradeoff._progress(len(kept), "calibrate", progress) as bar:
         for tc, errs in kept:

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from flexchain.linearize.matching import identify
+from flexchain.linearize.matching import folded_collision, folded_lines, identify
 from flexchain.scenarios import plotting, reporting
 from flexchain.scenarios.options import flag
 from flexchain.sim.base import MODELS, PUMPING_RHO_INF, Model, get_model, load_models
@@ -181,7 +181,8 @@ def ringing_error(candidate_: Candidate, omega_model, truth) -> float:
     method = run.get("method") or get_model(candidate_.model).methods[0]
     rung = get_method(method).ringing_frequencies(np.asarray(omega_model, dtype=float),
                                                   step=run.get("step"),
-                                                  rho_inf=run.get("rho_inf", 1.0))
+                                                  rho_inf=run.get("rho_inf", 1.0),
+                                                  stages=run.get("stages"))
     return float(np.max(np.abs(np.asarray(rung) / np.asarray(truth) - 1.0)))
 
 
@@ -405,9 +406,29 @@ def time_rows(chain: Chain, angles_deg, count: int, duration: float, progress: b
     return rows
 
 
+def warm_up(duration: float, step: float | None) -> float:
+    """Length of the untimed run that compiles a candidate's loops: a hundredth of the run,
+    at least two steps, at most the run."""
+    return duration / 100 if step is None else min(duration, max(duration / 100, 2 * step))
+
+
+def folds_onto_band(tc: Candidate, spectra, truths, count: int, duration: float) -> bool:
+    """True if, in a record of every step of ``tc``'s fixed step, a stiff mode of one of the
+    model's ``spectra`` (one per chain) folds onto one of the compared ``truths``
+    (:func:`~flexchain.linearize.matching.folded_collision`): its FFT check would fail."""
+    run = {k: tc.run_fields.get(k) for k in ("step", "stages")}
+    run["rho_inf"] = tc.run_fields.get("rho_inf", 1.0)
+    method = tc.run_fields.get("method") or get_model(tc.model).methods[0]
+    bins = 2 * np.pi / duration
+    return any(sp is not None and folded_collision(folded_lines(sp, method, **run), t[:count],
+                                                   bins, np.pi / run["step"])
+               for sp, t in zip(spectra, truths))
+
+
 def time_row(tc: Candidate, chains, truths, count, duration, ref_hist=None, bar=None) -> dict:
     errs, drifts, walls, per_s, status, coords = [], [], [], [], "ok", None
-    tc.build(chains[0]).simulate(tc.run_spec(duration / 100), InitialState())  # compiles
+    tc.build(chains[0]).simulate(tc.run_spec(warm_up(duration, tc.run_fields.get("step"))),
+                                 InitialState())  # compiles
     for c, tr in zip(chains, truths):
         model = tc.build(c)
         t0 = time.perf_counter()
@@ -419,7 +440,10 @@ def time_row(tc: Candidate, chains, truths, count, duration, ref_hist=None, bar=
             errs.append(math.inf)
         else:
             try:
-                errs.append(peak_error(identify(hist, count, truth=tr)))
+                idf = identify(hist, count, truth=tr)
+                errs.append(peak_error(idf))
+                if idf.warnings:
+                    status = idf.status
             except ValueError as exc:
                 errs.append(math.inf)
                 status = f"identification: {exc}"

@@ -17,6 +17,8 @@ __all__ = ["Model", "MODELS", "PUMPING_RHO_INF", "get_model", "register"]
 #: Spectral radius at which a trade study runs a model with ``index3_pumping`` (0.99 removed
 #: the floating frame's slow pumping in the 20 s fast coast of the README).
 PUMPING_RHO_INF = 0.99
+#: RunSpec fields that only some methods of some models take (None: not set).
+METHOD_FIELDS = ("stages", "newton")
 
 
 class Model(ABC):
@@ -31,6 +33,8 @@ class Model(ABC):
        checked once when it is built.  There are no other options.
     3. ``methods`` lists the integrators :meth:`simulate` accepts, its default first; an empty
        tuple means the model has no time domain, and :meth:`simulate` says so.
+       ``method_fields`` maps each method-specific RunSpec field (:data:`METHOD_FIELDS`) to
+       the methods that take it on this model; :meth:`method` refuses it set for another.
     4. ``Model(chain, **options)`` builds the model: it checks the options (rule 2) and that the
        model can represent the chain (:meth:`check_chain`; a chain whose joints carry
        moments only if ``joints`` is True), raising
@@ -57,7 +61,10 @@ class Model(ABC):
     9. :meth:`max_frequency` is the highest frequency the model can ring at (rad/s), or None
        where it does not know it; :meth:`simulate` records it in the history's settings as
        ``max_frequency_rad_s`` (identification checks the record's Nyquist frequency against
-       it: :func:`flexchain.linearize.matching.record_band`).
+       it: :func:`flexchain.linearize.matching.record_band`).  A model that knows its whole
+       linear spectrum at rest records it too, as ``model_frequencies_rad_s``: a record of
+       every step of a fixed-step method then shows where each mode above its Nyquist
+       frequency folds (:func:`flexchain.linearize.matching.folded_lines`).
     10. :meth:`candidates` lists the option sets a trade study compares (the model's own ladder
        of settings, coarse to fine within each family); ``stiffening`` says how the model
        carries the geometric stiffening of fast articulation: ``None`` (it does not),
@@ -77,6 +84,7 @@ class Model(ABC):
     #: time profile, :mod:`flexchain.sim.profiles`), "prescribe" (a joint angle that follows
     #: a profile exactly); others refuse them.
     inputs: ClassVar[tuple[str, ...]] = ()
+    method_fields: ClassVar[dict[str, tuple[str, ...]]] = {}
     stiffening: ClassVar[str | None] = None
     index3_pumping: ClassVar[bool] = False
 
@@ -194,6 +202,11 @@ class Model(ABC):
         integrator's own ceiling, such as generalized-alpha's pi/h, then bounds the band)."""
         return None
 
+    def spectrum(self) -> list | None:
+        """Every elastic natural frequency of the model at rest (rad/s, ascending; rule 9),
+        or None where the model does not state it (the default)."""
+        return None
+
     def linear_system(self):
         """The model at rest as :class:`~flexchain.sim.modal.LinearSystem` (joint torques in;
         tip position and joint angles out), where the model provides it."""
@@ -203,8 +216,7 @@ class Model(ABC):
         """The options as a dict (rule 7)."""
         return {"model": self.name, **self.options.to_dict()}
 
-    def method(self, run: RunSpec) -> str:
-        """The integrator a run uses: ``run.method`` if this model has it, else its default."""
+    def _method(self, run: RunSpec) -> str:
         if not self.methods:
             return self.simulate(run)  # raises: no time domain
         if run.method is None:
@@ -213,6 +225,19 @@ class Model(ABC):
             raise OptionError("method", f"must be one of {', '.join(self.methods)} for the "
                               f"{self.name} model; got {run.method!r}")
         return run.method
+
+    def method(self, run: RunSpec) -> str:
+        """The integrator a run uses: ``run.method`` if this model has it, else its default;
+        a method-specific field (:data:`METHOD_FIELDS`) set for a method that does not take it
+        on this model (:attr:`method_fields`) is refused."""
+        method = self._method(run)
+        for field_ in METHOD_FIELDS:
+            takers = self.method_fields.get(field_, ())
+            if getattr(run, field_) is not None and method not in takers:
+                where = (f"--integrator {' or '.join(takers)} of the {self.name} model" if takers
+                         else f"no integrator of the {self.name} model")
+                raise OptionError(field_, f"applies to {where}; this run is {method}")
+        return method
 
     def __repr__(self) -> str:
         opts = ", ".join(f"{k}={v!r}" for k, v in self.options.to_dict().items())

@@ -123,6 +123,13 @@ class RunSpec(Options):
                             "numerical damping)", lo=0.0, hi=1.0, metavar="R")
     rtol: float = option(1e-10, help="DOP853 relative tolerance", lo=1e-14, hi=1e-2, metavar="R")
     atol: float = option(1e-12, help="DOP853 absolute tolerance", lo=1e-16, hi=1.0, metavar="A")
+    stages: int | None = option(None, help="Gauss-Legendre stages (order 2 S)", kind=int, lo=1,
+                                hi=3, metavar="S", default_text="the method's own, 3")
+    newton: str | None = option(None, help="Newton of the compiled generalized-alpha loop: "
+                                "reference (round-off parity with the Python loop) or modified "
+                                "(faster; agrees to the Newton tolerance)", kind=str,
+                                choices=("reference", "modified"), metavar="NAME",
+                                default_text="reference")
     dt_out: float | None = option(None, help="output interval", unit="s", lo=0.0, hi=1e6,
                                   lo_open=True, metavar="S",
                                   default_text="the model's, dense enough not to alias")

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexchain.sim.base import Model, register
+from flexchain.sim.base import METHOD_FIELDS, Model, register
 from flexchain.sim.integrators import METHOD_NAMES
 from flexchain.sim.modal import ModalResult
 from flexchain.sim.modes import FAMILIES
@@ -71,6 +71,7 @@ class AssumedModes(Model):
     stiffening = "stiffening"
     joints = True
     inputs = ("torque", "prescribe")
+    method_fields = {"stages": ("gauss-legendre",), "newton": ("generalized-alpha",)}
     #: The ladder a trade study climbs: N per link for each basis (clamped-free is
     #: compared in the linear domain only: it adds a spurious frequency per pin).
     LADDER = {"linear": {"mass-augmented": (3, 5, 8, 12, 16, 20), "pinned-free": (3, 5, 8, 12),
@@ -170,8 +171,17 @@ class AssumedModes(Model):
                         amplitude=initial.amplitude, stiffening=o.stiffening, gravity=o.gravity,
                         joint_damping=o.joint_damping, modal_damping=o.modal_damping,
                         prescribed=prescribed, torque=torque, dt_out=dt_out, backend=o.backend,
-                        max_wall_s=run.max_wall_s, loop=o.loop)
-        return hist.with_updates(settings={"max_frequency_rad_s": model.max_frequency()})
+                        max_wall_s=run.max_wall_s, loop=o.loop,
+                        **{f: getattr(run, f) for f in METHOD_FIELDS if getattr(run, f) is not None})
+        return hist.with_updates(settings={"max_frequency_rad_s": model.max_frequency(),
+                                           "model_frequencies_rad_s": model.spectrum()})
+
+    def spectrum(self) -> list | None:
+        """Rule 9: every elastic frequency of the model at rest (rad/s, ascending); None with
+        gravity (no linearization about rest)."""
+        if self.options.gravity:
+            return None
+        return self.linearize().frequencies.tolist()
 
     def on_options(self, **changes) -> "AssumedModes":
         """The same model of the same chain with some options changed."""

@@ -14,8 +14,9 @@ from flexchain.sim.amm.problem import AMMProblem
 from flexchain.sim.history import MODAL_KEY, TimeHistory
 from flexchain.sim.initial import default_amplitude
 from flexchain.sim.integrators import get_method
+from flexchain.sim.integrators.gauss_legendre import DEFAULT_STAGES
 from flexchain.truth.chain import Chain
-from flexchain.truth.checks import positive
+from flexchain.truth.checks import OptionError, positive
 
 LOOPS = ("auto", "compiled", "python")
 
@@ -33,7 +34,7 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
              joint_damping=0.0, modal_damping: float = 0.0, torque=None, prescribed=None,
              dt_out: float | None = None, backend: str = "numba",
              max_wall_s: float | None = None, loop: str = "auto",
-             newton: str = "reference", stages: int = 3) -> TimeHistory:
+             newton: str = "reference", stages: int = DEFAULT_STAGES) -> TimeHistory:
     """Simulate a pinned-free chain in assumed modes from the shared initial state.
 
     Parameters
@@ -111,8 +112,9 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
                          "callables, no hub inertias and no joint springs away from zero angles")
     compiled = compilable and loop != "python"
     if newton != "reference" and not (compiled and integrator == "generalized-alpha"):
-        raise ValueError(f"newton={newton!r} is an option of the compiled generalized-alpha "
-                         "loop (integrator='generalized-alpha', loop 'auto' or 'compiled')")
+        raise OptionError("newton", f"{newton!r} is an option of the compiled generalized-alpha "
+                          "loop (integrator generalized-alpha, loop auto or compiled, no joint "
+                          "torque or prescribed callables); this run takes the Python loop")
     if integrator == "generalized-alpha":
         h = default_step(model.max_frequency(), duration) if step is None else step
         extra = {"newton": newton} if compiled else {}

@@ -136,6 +136,18 @@ class IntegrationResult:
         return self.status == "ok"
 
 
+def fixed_step_ladder(omega_top: float, omega_h, **fields) -> list[dict]:
+    """Trade-study rungs of a fixed-step method: steps ``c / omega_top`` for ``c`` in
+    ``omega_h`` (coarse to fine), rounded down to three significant digits so that the step
+    printed reproduces the run, each with the RunSpec ``fields`` given."""
+    out = []
+    for c in omega_h:
+        h = c / float(omega_top)
+        e = math.floor(math.log10(h)) - 2
+        out.append({"step": float(f"{math.floor(h / 10.0 ** e) * 10.0 ** e:.3g}"), **fields})
+    return out
+
+
 class Integrator(ABC):
     """Base class: integrate a :class:`SecondOrderProblem` over ``t_span``.
 
@@ -162,10 +174,12 @@ class Integrator(ABC):
     name = "base"
 
     @staticmethod
-    def ringing_frequencies(omega, step=None, rho_inf=1.0) -> np.ndarray:
+    def ringing_frequencies(omega, step=None, rho_inf=1.0, stages=None) -> np.ndarray:
         """The frequencies at which this method rings linear oscillators of frequencies
-        ``omega`` with these settings.  The default, for adaptive methods run at tight
-        tolerances, is ``omega`` itself (a negligible period error)."""
+        ``omega`` with these settings (the :class:`~flexchain.sim.options.RunSpec` fields
+        ``step``, ``rho_inf``, ``stages``; a method reads those that apply to it, None being
+        its own default).  The default, for adaptive methods run at tight tolerances, is
+        ``omega`` itself (a negligible period error)."""
         return np.asarray(omega, dtype=float)
 
     @staticmethod

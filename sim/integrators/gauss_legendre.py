@@ -30,13 +30,15 @@ from functools import lru_cache
 import numpy as np
 import scipy.linalg
 
-from flexchain.sim.integrators.base import Integrator, finite_or_raise
+from flexchain.sim.integrators.base import Integrator, finite_or_raise, fixed_step_ladder
 from flexchain.truth.checks import positive
 from flexchain.sim.integrators.generalized_alpha import (GeneralizedAlpha, diverged_message,
                                                          no_convergence_message)
 
 #: Stages a run may use (order 2s).
 STAGES = (1, 2, 3)
+#: Stages when none are asked for: sixth order.
+DEFAULT_STAGES = 3
 #: Contraction of a Newton iteration above which the iteration matrix is refreshed.
 REFRESH_THETA = 0.1
 
@@ -71,7 +73,7 @@ def iteration_matrix(h, stages, M, jq, jqd):
     return np.kron(np.eye(stages), M) + np.kron(h * h * A2, jq) + np.kron(h * A, jqd)
 
 
-def ringing_frequencies(omega, step: float, stages: int = 3) -> np.ndarray:
+def ringing_frequencies(omega, step: float, stages: int = DEFAULT_STAGES) -> np.ndarray:
     """Frequencies at which the s-stage Gauss method rings linear oscillators ``omega``.
 
     Its amplification factor is the (s, s) Pade approximant ``R(z) = P(z) / P(-z)`` of
@@ -120,23 +122,29 @@ class GaussLegendre(Integrator):
 
     name = "gauss-legendre"
 
+    #: omega_top h of the three-stage steps a trade study compares: the period error of the
+    #: (3, 3) Pade map at omega_top runs from 5.4e-4 down to 7e-9.  The stiff modes then ring
+    #: above the record's Nyquist frequency and fold into it where the identification
+    #: expects them (:func:`flexchain.linearize.matching.folded_lines`).
+    OMEGA_H = (2.0, 1.5, 1.0, 0.7, 0.5, 0.3)
+
     @staticmethod
     def ladder(omega_top: float) -> list[dict]:
-        """No rungs yet: trade studies leave this method out until the models expose its
-        ``stages`` (a rung needs the stage count as well as the step to be reproduced)."""
-        return []
+        """Three-stage fixed steps ``c / omega_top`` for ``c`` in :data:`OMEGA_H` (the step
+        is set by the band compared, not by the highest modelled mode)."""
+        return fixed_step_ladder(omega_top, GaussLegendre.OMEGA_H, stages=DEFAULT_STAGES)
 
     _output_times = GeneralizedAlpha._output_times  # outputs on whole steps
 
     @staticmethod
-    def ringing_frequencies(omega, step=None, rho_inf=1.0, stages=3) -> np.ndarray:
+    def ringing_frequencies(omega, step=None, rho_inf=1.0, stages=None) -> np.ndarray:
         """:func:`ringing_frequencies` (``rho_inf`` does not apply: no numerical damping);
-        ``step`` is required."""
+        ``step`` is required, ``stages`` None is :data:`DEFAULT_STAGES`."""
         if step is None:
             raise ValueError("step: the Gauss-Legendre frequency map needs the step (s)")
-        return ringing_frequencies(omega, step, stages)
+        return ringing_frequencies(omega, step, DEFAULT_STAGES if stages is None else stages)
 
-    def __init__(self, problem, t_span, q0, qd0, *, h, stages=3, newton_tol=1e-10,
+    def __init__(self, problem, t_span, q0, qd0, *, h, stages=DEFAULT_STAGES, newton_tol=1e-10,
                  max_newton=25, refresh_theta=REFRESH_THETA, dt_out=None, max_wall_s=None):
         super().__init__(problem, t_span, q0, qd0, dt_out=dt_out, max_wall_s=max_wall_s)
         h = positive("h (step, s)", h)

@@ -30,7 +30,8 @@ import math
 
 import numpy as np
 
-from flexchain.sim.integrators.base import Integrator, check_samples, finite_or_raise
+from flexchain.sim.integrators.base import (Integrator, check_samples, finite_or_raise,
+                                            fixed_step_ladder)
 from flexchain.truth.checks import positive
 
 
@@ -135,16 +136,12 @@ class GeneralizedAlpha(Integrator):
     def ladder(omega_top: float) -> list[dict]:
         """Fixed steps ``c / omega_top`` for ``c`` in :data:`OMEGA_H`, rounded down to three
         significant digits (so that the step printed reproduces the run)."""
-        out = []
-        for c in GeneralizedAlpha.OMEGA_H:
-            h = c / float(omega_top)
-            e = math.floor(math.log10(h)) - 2
-            out.append({"step": float(f"{math.floor(h / 10.0 ** e) * 10.0 ** e:.3g}")})
-        return out
+        return fixed_step_ladder(omega_top, GeneralizedAlpha.OMEGA_H)
 
     @staticmethod
-    def ringing_frequencies(omega, step=None, rho_inf=1.0) -> np.ndarray:
-        """:func:`ringing_frequencies` (the Chung-Hulbert map); ``step`` is required."""
+    def ringing_frequencies(omega, step=None, rho_inf=1.0, stages=None) -> np.ndarray:
+        """:func:`ringing_frequencies` (the Chung-Hulbert map); ``step`` is required
+        (``stages`` does not apply)."""
         if step is None:
             raise ValueError("step: the generalized-alpha frequency map needs the step (s)")
         return ringing_frequencies(omega, step, rho_inf)
