@@ -174,7 +174,18 @@ class AssumedModes(Model):
                         max_wall_s=run.max_wall_s, loop=o.loop,
                         **{f: getattr(run, f) for f in METHOD_FIELDS if getattr(run, f) is not None})
         return hist.with_updates(settings={"max_frequency_rad_s": model.max_frequency(),
-                                           "model_frequencies_rad_s": model.spectrum()})
+                                           "model_frequencies_rad_s": model._folding_spectrum(
+                                               run, method, step, dt_out)})
+
+    def _folding_spectrum(self, run: RunSpec, method: str, step, dt_out) -> list | None:
+        """The spectrum (rule 9) where the record needs it: every step of a fixed step at
+        which the integrator rings the highest mode above pi/h (its modes then fold)."""
+        from flexchain.sim.integrators import get_method
+        if step is None or dt_out > step * (1.0 + 1e-9):
+            return None
+        ring = get_method(method).ringing_frequencies([self.max_frequency()], step=step,
+                                                      rho_inf=run.rho_inf, stages=run.stages)
+        return self.spectrum() if ring[0] > math.pi / step * (1.0 + 1e-9) else None
 
     def spectrum(self) -> list | None:
         """Rule 9: every elastic frequency of the model at rest (rad/s, ascending); None with
