@@ -60,7 +60,6 @@ def test_sweep_with_joints(capsys):
     (["truth", "--joint", "k=1", "--form", "paper", "--theta-deg", "3"], "paper"),
     (["linearize", "--ends", "clamped-free", "--theta-deg", "3"], "--ends"),
     (["linearize", "--joint", "k=1", "--theta-deg", "3", "--model", "ffrf"], "--joint"),
-    (["linearize", "--hub", "J=0.1", "--theta-deg", "3", "--model", "ancf"], "--hub"),
 ])
 def test_bad_joint_input_one_line_exit_2(capsys, argv, name):
     code, out, err = run_cli(capsys, *argv)
@@ -78,3 +77,15 @@ def test_linearize_fe_with_joints_against_the_truth(capsys):
     chain = Chain.uniform(2, "clamped-pinned", theta=math.radians(50), joint=Joint(k=2.0, m=0.3))
     exact = natural_frequencies(chain, 4).frequencies
     assert np.all(np.abs(np.array(d["frequencies_rad_s"]) / exact - 1.0) < 2e-6)
+
+
+def test_linearize_ancf_with_a_hub_inertia_against_the_truth(capsys):
+    """ancf carries hub inertias (a rigid hub body per joint): measured 4.3e-5 at 8 elements."""
+    code, out, _ = run_cli(capsys, "linearize", "--model", "ancf", "--elements", "8",
+                           "--hub", "J=0.1", "--joint", "J=0.05", "--theta-deg", "40",
+                           "--count", "3", "--json")
+    assert code == 0
+    d = json.loads(out)
+    chain = Chain.uniform(2, theta=math.radians(40), hub=Hub(J=0.1), joint=Joint(J=0.05))
+    exact = natural_frequencies(chain, 3).frequencies
+    assert np.max(np.abs(np.array(d["frequencies_rad_s"]) / exact - 1.0)) < 4e-4

@@ -21,8 +21,10 @@ separate: :func:`simulate` here (through :mod:`sim.exudyn_run`), eigenvalues in
   ``ObjectMassPoint2D`` on the inboard link's end node.  A locked joint or clamped base is an
   ``ObjectJointGeneric`` between the same markers, translation and rotation about z
   constrained (as Exudyn's example ``ANCFrotatingCable2D.py`` ties a cable node to a rigid
-  body).  Hub inertias are refused: a slope node has no rotary inertia, and a
-  ``RigidBody2D`` hub glued to it is not built here.
+  body).  A hub inertia J (``Hub.J``, ``Joint.J``) is a massless ``ObjectRigidBody2D`` of
+  inertia J on its own ``NodeRigidBody2D``, glued to the outboard link's root node by an
+  ``ObjectJointGeneric`` (x, y and rotation about z; :func:`system.add_hub`): a slope node
+  itself has no rotary inertia.
 * The cable is extensible; the truth is axially rigid.  The axial stiffness of link i is
   ``EA_i = ea_ratio * EI_i / L_i^2``: :data:`DEFAULT_EA_RATIO` = 1e9 for linearizations,
   :data:`DEFAULT_EA_RATIO_TIME` = 1e7 for time runs (``docs/exudyn.md`` gives the measurements
@@ -195,17 +197,6 @@ def initial_coordinates(model: AncfModel, theta1: float = 0.0, rates=None,
     return AncfState(tuple(ref), tuple(disp), tuple(vel), float(theta1), r_rates, float(amplitude))
 
 
-def check_joints(chain: Chain) -> None:
-    """Refuse what the builder does not represent: hub inertias (module docstring)."""
-    from flexchain.truth.checks import OptionError
-    if chain.hub.J > 0:
-        raise OptionError("hub", "J > 0 (a hub inertia) is not represented by the Exudyn ANCF "
-                          "model (a NodePoint2DSlope1 node has no rotary inertia)")
-    if any(j.J > 0 for j in chain.joints):
-        raise OptionError("joint", "J > 0 (a hub inertia) is not represented by the Exudyn "
-                          "ANCF model (a NodePoint2DSlope1 node has no rotary inertia)")
-
-
 def build(model: AncfModel, state: AncfState | None = None, sensors: bool = False,
           torques: dict | None = None, joint_damping: float = 0.0) -> run.ExudynSystem:
     """A fresh, assembled Exudyn system of the ANCF chain.
@@ -262,8 +253,8 @@ def build(model: AncfModel, state: AncfState | None = None, sensors: bool = Fals
             markerNumbers=[node_marker(nodes[i][-1]), node_marker(nodes[i + 1][0])])))
     if chain.outboard == "pinned":
         joints.append(ground_pin(nodes[-1][-1], state.reference[-1][-1, :2] + state.displacement[-1][-1, :2]))
-    springs = _joint_items(mbs, ii, chain, ground, nodes, state, torques or {}, joint_damping,
-                           node_marker)
+    springs, hubs = _joint_items(mbs, ii, chain, ground, nodes, state, torques or {},
+                                 joint_damping, node_marker)
     tip_mass = None
     if chain.tip_mass > 0.0:
         tip_mass = mbs.AddObject(ii.ObjectMassPoint2D(mass=chain.tip_mass, nodeNumber=nodes[-1][-1]))
@@ -280,14 +271,16 @@ def build(model: AncfModel, state: AncfState | None = None, sensors: bool = Fals
         for i in range(chain.n):
             sens[f"inboard{i}"] = node_sensor(nodes[i][0], ovt.CoordinatesTotal)
             sens[f"outboard{i}"] = node_sensor(nodes[i][-1], ovt.CoordinatesTotal)
-        bodies = [o for link in elements for o in link] + ([tip_mass] if tip_mass is not None else [])
+        bodies = ([o for link in elements for o in link] + ([tip_mass] if tip_mass is not None else [])
+                  + [h["body"] for h in hubs.values()])
         for k, o in enumerate(bodies):
             for tag, var in (("ke", ovt.KineticEnergy), ("pe", ovt.PotentialEnergy)):
                 sens[f"{tag}{k}"] = mbs.AddSensor(ii.SensorBody(bodyNumber=o, outputVariableType=var,
                                                                 storeInternal=True, writeToFile=False))
     mbs.Assemble()
     layout = {"ground": ground, "nodes": nodes, "elements": elements, "joints": joints,
-              "tip_mass": tip_mass, "sensors": sens, "springs": springs}
+              "tip_mass": tip_mass, "sensors": sens, "springs": springs,
+              "hubs": hubs}
     return run.ExudynSystem(SC=SC, mbs=mbs, model="ancf", chain=chain, settings=model.settings(),
                             layout=layout, residual_scale=model.residual_scale,
                             wall_build=time.perf_counter() - t0)
@@ -295,8 +288,8 @@ def build(model: AncfModel, state: AncfState | None = None, sensors: bool = Fals
 
 def _joint_items(mbs, ii, chain, ground, nodes, state, torques, damping, node_marker):
     """Springs, locks, joint masses and torque connectors (module docstring); returns
-    ``{joint (0-based, 0 the base): connector}`` of the torsional spring-dampers."""
-    check_joints(chain)
+    ``{joint (0-based, 0 the base): connector}`` of the torsional spring-dampers and
+    ``{joint: items of system.add_hub}`` of the hubs."""
     import numpy as _np
     stiff = [chain.hub.k if chain.inboard == "pinned" else None] + [j.k for j in chain.joints]
     if chain.inboard == "clamped":
@@ -324,7 +317,27 @@ def _joint_items(mbs, ii, chain, ground, nodes, state, torques, damping, node_ma
     for j, jt in enumerate(chain.joints):
         if jt.m > 0.0:
             mbs.AddObject(ii.ObjectMassPoint2D(physicsMass=jt.m, nodeNumber=nodes[j][-1]))
-    return out
+    hubs = {}
+    for j, J in enumerate(run.hub_inertias(chain)):
+        if J > 0.0:
+            node = nodes[j][0]  # the hub turns with the outboard link's root
+            pose, rate = _node_pose(state, j, 0)
+            hubs[j] = run.add_hub(mbs, ii, J, mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=node)),
+                                  reference=(*state.reference[j][0, :2],
+                                             math.atan2(state.reference[j][0, 3],
+                                                        state.reference[j][0, 2])),
+                                  pose=pose, rate=rate)
+    return out, hubs
+
+
+def _node_pose(state: AncfState, link: int, k: int):
+    """Current (x, y, slope angle) of node k of a link and its rate (x', y', angle')."""
+    r = state.reference[link][k] + state.displacement[link][k]
+    v = state.velocity[link][k]
+    ang = math.atan2(r[3], r[2])
+    # d/dt atan2(s_y, s_x) = (s_x s_y' - s_y s_x') / |s|^2
+    om = (r[2] * v[3] - r[3] * v[2]) / (r[2] ** 2 + r[3] ** 2)
+    return (float(r[0]), float(r[1]), ang), (float(v[0]), float(v[1]), float(om))
 
 
 def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSettings,

@@ -90,9 +90,6 @@ class AncfCable(ExudynModel):
     def candidates(cls, domain: str = "linear") -> list[dict]:
         return [{"elements": e} for e in cls.LADDER]
 
-    def check_chain(self, chain) -> None:
-        ancf.check_joints(chain)
-
     def ea_ratio(self, time_domain: bool) -> float:
         r = self.options.ea_ratio
         if r is not None:

@@ -408,3 +408,36 @@ def drive_start(chain, drive, rates):
     r[0] = thd
     return float(th), r
 
+
+
+def hub_inertias(chain: Chain) -> list[float]:
+    """Hub inertia J of every joint, 0 the base (``Hub.J``), then the inner joints."""
+    return [float(chain.hub.J)] + [float(j.J) for j in chain.joints]
+
+
+def add_hub(mbs, ii, inertia: float, marker: int, *, reference, pose, rate) -> dict:
+    """A hub of rotary inertia J glued to a rigid marker of a link's root.
+
+    A massless ``ObjectRigidBody2D`` (inertia J) on its own ``NodeRigidBody2D``, tied to
+    ``marker`` by an ``ObjectJointGeneric`` that constrains x, y and the rotation about z:
+    the hub turns and moves with the root (the joint's point mass, if any, is carried
+    elsewhere).  ``reference`` is the node's reference (x, y, angle), ``pose`` and ``rate``
+    its initial pose and velocity, which must agree with the marker's.
+
+    Returns
+    -------
+    dict
+        ``node``, ``body``, ``joint`` item numbers.
+    """
+    ref = [float(v) for v in reference]
+    start = [float(p) - r for p, r in zip(pose, ref)]
+    start[2] = (start[2] + np.pi) % (2 * np.pi) - np.pi  # atan2's branch
+    node = mbs.AddNode(ii.NodeRigidBody2D(
+        referenceCoordinates=ref, initialCoordinates=start,
+        initialVelocities=[float(v) for v in rate]))
+    body = mbs.AddObject(ii.ObjectRigidBody2D(mass=0.0, inertia=float(inertia),
+                                              nodeNumber=node))
+    m_hub = mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=node))
+    joint = mbs.AddObject(ii.ObjectJointGeneric(markerNumbers=[marker, m_hub],
+                                                constrainedAxes=[1, 1, 0, 0, 0, 1]))
+    return {"node": node, "body": body, "joint": joint}
