@@ -59,7 +59,8 @@ def test_sweep_with_joints(capsys):
     (["truth", "--ends", "clamped-free", "--hub", "k=1", "--theta-deg", "3"], "--hub"),
     (["truth", "--joint", "k=1", "--form", "paper", "--theta-deg", "3"], "paper"),
     (["linearize", "--ends", "clamped-free", "--theta-deg", "3"], "--ends"),
-    (["linearize", "--joint", "k=1", "--theta-deg", "3", "--model", "ffrf"], "--joint"),
+    (["simulate", "--joint", "k=inf", "--theta-deg", "3", "--model", "ffrf", "--duration", "0.01"],
+     "--amplitude"),
 ])
 def test_bad_joint_input_one_line_exit_2(capsys, argv, name):
     code, out, err = run_cli(capsys, *argv)
@@ -79,13 +80,15 @@ def test_linearize_fe_with_joints_against_the_truth(capsys):
     assert np.all(np.abs(np.array(d["frequencies_rad_s"]) / exact - 1.0) < 2e-6)
 
 
-def test_linearize_ancf_with_a_hub_inertia_against_the_truth(capsys):
-    """ancf carries hub inertias (a rigid hub body per joint): measured 4.3e-5 at 8 elements."""
-    code, out, _ = run_cli(capsys, "linearize", "--model", "ancf", "--elements", "8",
-                           "--hub", "J=0.1", "--joint", "J=0.05", "--theta-deg", "40",
+@pytest.mark.parametrize("model,option,measured", [("ancf", ["--elements", "8"], 4.2e-6),
+                                                   ("ffrf", ["--modes", "6"], 9.5e-7)])
+def test_linearize_exudyn_with_joints_against_the_truth(capsys, model, option, measured):
+    """ancf and ffrf carry hub inertias (a rigid hub body per joint) and joint springs."""
+    code, out, _ = run_cli(capsys, "linearize", "--model", model, *option,
+                           "--hub", "J=0.1", "--joint", "k=2,J=0.05", "--theta-deg", "40",
                            "--count", "3", "--json")
     assert code == 0
     d = json.loads(out)
-    chain = Chain.uniform(2, theta=math.radians(40), hub=Hub(J=0.1), joint=Joint(J=0.05))
+    chain = Chain.uniform(2, theta=math.radians(40), hub=Hub(J=0.1), joint=Joint(k=2.0, J=0.05))
     exact = natural_frequencies(chain, 3).frequencies
-    assert np.max(np.abs(np.array(d["frequencies_rad_s"]) / exact - 1.0)) < 4e-4
+    assert np.max(np.abs(np.array(d["frequencies_rad_s"]) / exact - 1.0)) < 5 * measured

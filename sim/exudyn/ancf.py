@@ -253,8 +253,8 @@ def build(model: AncfModel, state: AncfState | None = None, sensors: bool = Fals
             markerNumbers=[node_marker(nodes[i][-1]), node_marker(nodes[i + 1][0])])))
     if chain.outboard == "pinned":
         joints.append(ground_pin(nodes[-1][-1], state.reference[-1][-1, :2] + state.displacement[-1][-1, :2]))
-    springs, hubs = _joint_items(mbs, ii, chain, ground, nodes, state, torques or {},
-                                 joint_damping, node_marker)
+    springs, hubs, joint_masses = _joint_items(mbs, ii, chain, ground, nodes, state, torques or {},
+                                 joint_damping)
     tip_mass = None
     if chain.tip_mass > 0.0:
         tip_mass = mbs.AddObject(ii.ObjectMassPoint2D(mass=chain.tip_mass, nodeNumber=nodes[-1][-1]))
@@ -271,8 +271,9 @@ def build(model: AncfModel, state: AncfState | None = None, sensors: bool = Fals
         for i in range(chain.n):
             sens[f"inboard{i}"] = node_sensor(nodes[i][0], ovt.CoordinatesTotal)
             sens[f"outboard{i}"] = node_sensor(nodes[i][-1], ovt.CoordinatesTotal)
+        sens.update(run.spring_sensors(mbs, ii, springs))
         bodies = ([o for link in elements for o in link] + ([tip_mass] if tip_mass is not None else [])
-                  + [h["body"] for h in hubs.values()])
+                  + joint_masses + [h["body"] for h in hubs.values()])
         for k, o in enumerate(bodies):
             for tag, var in (("ke", ovt.KineticEnergy), ("pe", ovt.PotentialEnergy)):
                 sens[f"{tag}{k}"] = mbs.AddSensor(ii.SensorBody(bodyNumber=o, outputVariableType=var,
@@ -286,48 +287,26 @@ def build(model: AncfModel, state: AncfState | None = None, sensors: bool = Fals
                             wall_build=time.perf_counter() - t0)
 
 
-def _joint_items(mbs, ii, chain, ground, nodes, state, torques, damping, node_marker):
-    """Springs, locks, joint masses and torque connectors (module docstring); returns
-    ``{joint (0-based, 0 the base): connector}`` of the torsional spring-dampers and
-    ``{joint: items of system.add_hub}`` of the hubs."""
-    import numpy as _np
-    stiff = [chain.hub.k if chain.inboard == "pinned" else None] + [j.k for j in chain.joints]
-    if chain.inboard == "clamped":
-        stiff[0] = math.inf
-    rest = [state.theta1] + list(chain.theta)
-    out = {}
-    for j, k in enumerate(stiff):
-        if k is None or (k == 0.0 and damping == 0.0 and j not in torques):
-            continue
+def _joint_items(mbs, ii, chain, ground, nodes, state, torques, damping):
+    """Springs, locks, joint masses, hubs and torque connectors (module docstring); returns
+    the connectors ``{joint (0-based, 0 the base): item}``, the hubs ``{joint: items}``
+    (:func:`system.moment_items`, :func:`system.hub_items`) and the joint mass points."""
+    def inboard(j):
         if j == 0:
-            m0 = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=ground, localPosition=[
-                *map(float, state.reference[0][0, :2] + state.displacement[0][0, :2]), 0.0]))
-        else:
-            m0 = mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=nodes[j - 1][-1]))
-        m1 = mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=nodes[j][0]))
-        if math.isinf(k):
-            c, s = math.cos(rest[j]), math.sin(rest[j])
-            rot = _np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-            mbs.AddObject(ii.ObjectJointGeneric(markerNumbers=[m0, m1], constrainedAxes=[
-                0, 0, 0, 0, 0, 1], rotationMarker0=rot.tolist()))
-            continue
-        out[j] = mbs.AddObject(ii.ObjectConnectorTorsionalSpringDamper(
-            markerNumbers=[m0, m1], stiffness=float(k), damping=float(damping),
-            offset=float(rest[j])))
-    for j, jt in enumerate(chain.joints):
-        if jt.m > 0.0:
-            mbs.AddObject(ii.ObjectMassPoint2D(physicsMass=jt.m, nodeNumber=nodes[j][-1]))
-    hubs = {}
-    for j, J in enumerate(run.hub_inertias(chain)):
-        if J > 0.0:
-            node = nodes[j][0]  # the hub turns with the outboard link's root
-            pose, rate = _node_pose(state, j, 0)
-            hubs[j] = run.add_hub(mbs, ii, J, mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=node)),
-                                  reference=(*state.reference[j][0, :2],
-                                             math.atan2(state.reference[j][0, 3],
-                                                        state.reference[j][0, 2])),
-                                  pose=pose, rate=rate)
-    return out, hubs
+            base = state.reference[0][0, :2] + state.displacement[0][0, :2]
+            return mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=ground,
+                                                    localPosition=[*map(float, base), 0.0]))
+        return mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=nodes[j - 1][-1]))
+
+    def root(j):
+        return mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=nodes[j][0]))
+
+    out = run.moment_items(mbs, ii, chain, [state.theta1] + list(chain.theta), inboard, root,
+                           torques, damping)
+    masses = [mbs.AddObject(ii.ObjectMassPoint2D(mass=jt.m, nodeNumber=nodes[j][-1]))
+              for j, jt in enumerate(chain.joints) if jt.m > 0.0]
+    hubs = run.hub_items(mbs, ii, chain, root, lambda j: _node_pose(state, j, 0))
+    return out, hubs, masses
 
 
 def _node_pose(state: AncfState, link: int, k: int):
@@ -357,6 +336,7 @@ def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSetti
                              for c, o in zip(inboard, outboard)])
     ke = sum(v[:, 0] for name, v in zip(energy_names, vals[1 + 2 * n:]) if name.startswith("ke"))
     pe = sum(v[:, 0] for name, v in zip(energy_names, vals[1 + 2 * n:]) if name.startswith("pe"))
+    pe = pe + run.spring_energy(system, record, len(t))
     signals = {"chord_angles": run.unwrap_relative(chord, chain, theta1) if len(t) else chord,
                "kinetic_energy": ke, "potential_energy": pe}
     joint = run.unwrap_relative(root, chain, theta1) if len(t) else root
@@ -410,6 +390,7 @@ def simulate(chain: Chain, *, elements: int = DEFAULT_ELEMENTS, ea_ratio: float 
         ``wall_s``, ``build_s``; a failed run keeps what it computed and says why in
         ``status``.
     """
+    run.check_locks_unbent(chain, amplitude)
     model = AncfModel(chain, elements=elements, ea_ratio=ea_ratio)
     step_settings = run.StepSettings.from_dt_out(duration=duration, step=step, rho_inf=rho_inf,
                                                  dt_out=dt_out, linear_solver=linear_solver)

@@ -109,6 +109,9 @@ class LinkBasis:
         (zero at x = 0).
     stiffness : ndarray (N, N)
         Reduced stiffness ``int EI psi_i'' psi_j'' dx``.
+    slopes : ndarray (2, N)
+        ``psi'(0)`` and ``psi'(L)`` of each shape: the end sections' rotation relative to the
+        frame (:func:`rigid_section_nodes`).
     """
 
     family: str
@@ -116,6 +119,7 @@ class LinkBasis:
     mass: np.ndarray
     shapes: np.ndarray
     stiffness: np.ndarray
+    slopes: np.ndarray
 
     @property
     def modes(self) -> int:
@@ -123,7 +127,8 @@ class LinkBasis:
 
 
 def link_basis(link: Link, family: str, modes: int, aug_mass: float = 0.0,
-               tip_mass: float = 0.0, root_frame: bool = False) -> LinkBasis:
+               tip_mass: float = 0.0, root_frame: bool = False,
+               enrich: bool = False) -> LinkBasis:
     """The mesh nodes, nodal masses, shapes and reduced stiffness of one link.
 
     Parameters
@@ -140,6 +145,13 @@ def link_basis(link: Link, family: str, modes: int, aug_mass: float = 0.0,
     root_frame : bool
         Keep a root-tangent family's frame at the root tangent (no move to the mean axis):
         for a link whose frame angle is driven, so that the drive clamps the root.
+    enrich : bool
+        Append the static shapes ``L (x/L)^p``, p = 2, 3 (p = 2 alone for
+        ``clamped-free-static``, whose static mode already spans x^3 with it), for a link
+        that a joint spring, lock or hub inertia loads with an end moment: every family has
+        ``w''(L) = 0`` (pinned-free also ``w''(0) = 0``), so without them the frequencies
+        converge only like 1/N (as :mod:`flexchain.sim.amm.joints` found for the native
+        model).  The link then has N + 1 (or N + 2) shapes.
 
     Notes
     -----
@@ -172,15 +184,29 @@ def link_basis(link: Link, family: str, modes: int, aug_mass: float = 0.0,
     x = np.concatenate([[0.0, L], xg])
     psi = joint_shapes(lm, x)[:, :n_eig]
     psi2 = lm.eval(xg, 2)[:, :n_eig]
+    ends = np.array([0.0, L])
+    slopes = lm.eval(ends, 1)[:, :n_eig]
     if static:
         psi = np.column_stack([psi, x ** 2 * (3 * L - x) / (6 * EI)])
         psi2 = np.column_stack([psi2, (L - xg) / EI])
+        slopes = np.column_stack([slopes, ends * (2 * L - ends) / (2 * EI)])
+    n_family = psi.shape[1]
+    for p in (((2,) if static else (2, 3)) if enrich else ()):
+        psi = np.column_stack([psi, L * (x / L) ** p])
+        psi2 = np.column_stack([psi2, p * (p - 1) * (xg / L) ** (p - 2) / L])
+        slopes = np.column_stack([slopes, p * (ends / L) ** (p - 1)])
     K = psi2.T @ (wg[:, None] * EI * psi2)
     mass = np.concatenate([[0.0, float(tip_mass)], link.rho * wg])
-    if family in _ROOT_TANGENT and not root_frame:
+    move = family in _ROOT_TANGENT and not root_frame
+    if move or enrich:
         m_link = link.rho * wg
         # the frame to the joint's mean-rotation axis: no mass-weighted moment of the shapes
-        psi = psi - np.outer(x, (xg * m_link) @ psi[2:] / ((xg * m_link) @ xg))
+        # (of all of them for root-tangent families, of the appended static shapes for the
+        # others, whose frames are already where their family puts them)
+        c = (xg * m_link) @ psi[2:] / ((xg * m_link) @ xg)
+        if not move:
+            c[:n_family] = 0.0
+        psi, slopes = psi - np.outer(x, c), slopes - c[None, :]
         # Rayleigh-Ritz in the span: the same space, M-orthonormal and K-orthogonal shapes.
         # Orthonormalise by QR of the mass-weighted shapes, not by a Cholesky of their Gram
         # matrix: the static mode is nearly in the span of the cantilever modes (Gram
@@ -193,8 +219,8 @@ def link_basis(link: Link, family: str, modes: int, aug_mass: float = 0.0,
         # K-orthogonal by construction; diag(lam) rather than V^T (..) V keeps it symmetric
         # (the eigen-solution of the pinned chain reads one triangle: an asymmetry of 8e-13
         # put a rigid mode of a 3-link chain at -2.5e-14 of max omega^2, above 100 eps)
-        psi, K = psi @ T @ V, np.diag(lam)
-    return LinkBasis(family=family, x=x, mass=mass, shapes=psi, stiffness=K)
+        psi, K, slopes = psi @ T @ V, np.diag(lam), slopes @ T @ V
+    return LinkBasis(family=family, x=x, mass=mass, shapes=psi, stiffness=K, slopes=slopes)
 
 
 @dataclass(frozen=True)
@@ -228,10 +254,15 @@ class FfrfModel:
         return parse_basis(self.basis, self.chain.n)
 
     def link_bases(self) -> list[LinkBasis]:
+        """One :class:`LinkBasis` per link: joint masses at x = L of the inboard link, links
+        next to a joint that carries a moment enriched (:func:`link_basis`)."""
+        from flexchain.sim.amm.joints import moment_joints
         c = self.chain
+        mj = moment_joints(c)
+        mj[0] = mj[0] or c.inboard == "clamped"
         return [link_basis(lk, fam, self.modes, aug_mass=c.outboard_mass(i),
-                           tip_mass=c.tip_mass if i == c.n - 1 else 0.0,
-                           root_frame=i in self.root_frames)
+                           tip_mass=c.tip_mass if i == c.n - 1 else c.joints[i].m,
+                           root_frame=i in self.root_frames, enrich=bool(mj[i] or mj[i + 1]))
                 for i, (lk, fam) in enumerate(zip(c.links, self.families))]
 
     def settings(self) -> dict:
@@ -320,18 +351,60 @@ def reference_state(model: FfrfModel, bases=None) -> FfrfState:
     return initial_coordinates(model, bases, theta1=0.0, rates=None, amplitude=0.0)
 
 
-def _add_link(mbs, ii, basis: LinkBasis, frame, frame_rate, q0):
-    """One ObjectFFRFreducedOrder from a LinkBasis, through FEMinterface."""
+#: Arm of the rigid-section nodes, as a fraction of the link length (any value gives the same
+#: rotation: the section is rigid; see :func:`rigid_section_nodes`).
+SECTION_ARM = 0.1
+
+
+def rigid_section_nodes(basis: LinkBasis, length: float):
+    """Four massless mesh nodes on each end section, and their displacement in every shape.
+
+    ``MarkerSuperElementRigid`` needs interface nodes that are not on one line; the link's
+    own nodes are.  An Euler-Bernoulli section stays plane and normal to the axis, so a
+    point (x, y, z) of the section at x moves by ``(-y psi'(x), psi(x), 0)``: nodes at
+    ``(x_e, +-d, 0)`` and ``(x_e, 0, +-d)``, weighted equally, have the end's displacement
+    as their mean and, in the marker's rotation ``W^-1 sum w p~ u`` (its default, the
+    "alternative approach"), exactly ``psi'(x_e)`` about z (and none about x and y).  They
+    carry no mass, so they change nothing else.
+
+    Returns
+    -------
+    positions : ndarray (8, 3)
+        Nodes 0..3 on the root section (x = 0), 4..7 on the tip section (x = L).
+    shapes : ndarray (24, N)
+        Their (x, y, z) displacement per shape, node by node.
+    """
+    d = SECTION_ARM * length
+    arms = np.array([[d, 0.0], [-d, 0.0], [0.0, d], [0.0, -d]])
+    pos, psi = [], np.zeros((24, basis.modes))
+    for e, x_e in enumerate((0.0, length)):
+        for k, (y, z) in enumerate(arms):
+            row = 3 * (4 * e + k)
+            pos.append([x_e, y, z])
+            psi[row] = -y * basis.slopes[e]
+            psi[row + 1] = basis.shapes[e]
+    return np.array(pos), psi
+
+
+def _add_link(mbs, ii, basis: LinkBasis, frame, frame_rate, q0, sections: bool = False):
+    """One ObjectFFRFreducedOrder from a LinkBasis, through FEMinterface; ``sections`` adds
+    the :func:`rigid_section_nodes` after the link's own nodes."""
     import scipy.sparse  # only to hand Exudyn its matrices
     from exudyn.FEM import FEMinterface, ObjectFFRFreducedOrderInterface
 
     nn = len(basis.x)
-    fem = FEMinterface()
-    fem.nodes = {"Position": np.column_stack([basis.x, np.zeros(nn), np.zeros(nn)])}
-    fem.massMatrix = scipy.sparse.csr_matrix(scipy.sparse.diags(np.repeat(basis.mass, 3)))
-    fem.stiffnessMatrix = scipy.sparse.csr_matrix((3 * nn, 3 * nn))
+    positions = np.column_stack([basis.x, np.zeros(nn), np.zeros(nn)])
     psi = np.zeros((3 * nn, basis.modes))
     psi[1::3, :] = basis.shapes
+    mass = basis.mass
+    if sections:
+        extra, extra_psi = rigid_section_nodes(basis, float(basis.x[1]))
+        positions, psi = np.vstack([positions, extra]), np.vstack([psi, extra_psi])
+        mass = np.concatenate([mass, np.zeros(len(extra))])
+    fem = FEMinterface()
+    fem.nodes = {"Position": positions}
+    fem.massMatrix = scipy.sparse.csr_matrix(scipy.sparse.diags(np.repeat(mass, 3)))
+    fem.stiffnessMatrix = scipy.sparse.csr_matrix((3 * len(mass), 3 * len(mass)))
     fem.modeBasis = {"matrix": psi, "type": "NormalModes"}
     cms = ObjectFFRFreducedOrderInterface(fem, rigidBodyNodeType="NodeType.RotationRxyz",
                                           roundMassMatrix=0.0, roundStiffnessMatrix=0.0)
@@ -373,8 +446,10 @@ def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = Fals
     gnode = mbs.AddNode(ii.NodePointGround())
     m_ground_coord = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=0))
     links = []
+    sections = not chain.moment_free  # rigid end sections for the joints' moments
     for i, b in enumerate(bases):
-        d = _add_link(mbs, ii, b, state.frames[i], state.frame_rates[i], state.modal[i])
+        d = _add_link(mbs, ii, b, state.frames[i], state.frame_rates[i], state.modal[i],
+                      sections=sections)
         for c in (2, 3, 4):  # z, rotation about x, rotation about y: out of plane
             m = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=d["nRigidBody"], coordinate=c))
             mbs.AddObject(ii.CoordinateConstraint(markerNumbers=[m_ground_coord, m]))
@@ -395,13 +470,15 @@ def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = Fals
         return mbs.AddObject(ii.ObjectJointRevolute2D(markerNumbers=[mg, end_marker(i, node)]))
 
     joints = []
-    if chain.inboard == "pinned":
+    if chain.inboard in ("pinned", "clamped"):
         joints.append(ground_pin(0, 0))
     for i in range(chain.n - 1):
         joints.append(mbs.AddObject(ii.ObjectJointRevolute2D(markerNumbers=[end_marker(i, 1),
                                                                              end_marker(i + 1, 0)])))
     if chain.outboard == "pinned":
         joints.append(ground_pin(chain.n - 1, 1))
+    springs, hubs = ({}, {}) if not sections else _joint_items(mbs, ii, chain, ground, links,
+                                                               bases, state, end_position)
 
     sens = {}
     if sensors:
@@ -423,15 +500,46 @@ def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = Fals
             for tag, var in (("ke", ovt.KineticEnergy), ("pe", ovt.PotentialEnergy)):
                 sens[f"{tag}{i}"] = add(ii.SensorBody(bodyNumber=d["oFFRFreducedOrder"], outputVariableType=var,
                                                       storeInternal=True, writeToFile=False))
+        sens.update(run.spring_sensors(mbs, ii, springs))
+        for j, h in hubs.items():
+            sens[f"hub_ke{j}"] = add(ii.SensorBody(bodyNumber=h["body"], outputVariableType=ovt.KineticEnergy,
+                                                   storeInternal=True, writeToFile=False))
     mbs.Assemble()
     layout = {"ground": ground, "links": links, "joints": joints, "sensors": sens,
-              "modes": [b.modes for b in bases]}
+              "modes": [b.modes for b in bases], "springs": springs, "hubs": hubs}
     return run.ExudynSystem(SC=SC, mbs=mbs, model="ffrf", chain=chain, settings=model.settings(),
                             # no stiff term acts on coordinates of size L (the reduced
                             # stiffness multiplies modal coordinates ~ A): Exudyn's own
                             # absolute tolerance, 1e-10, is above the round-off floor
                             layout=layout, residual_scale=0.0,
                             wall_build=time.perf_counter() - t0)
+
+
+def _joint_items(mbs, ii, chain, ground, links, bases, state, end_position):
+    """Springs, locks and hubs on ``MarkerSuperElementRigid`` markers of the rigid end
+    sections (:func:`rigid_section_nodes`), with :func:`system.moment_items` and
+    :func:`system.hub_items`; joint masses are in the link bases (:meth:`FfrfModel.link_bases`).
+    """
+    def section(i, end):
+        first = len(bases[i].x) + 4 * end
+        return mbs.AddMarker(ii.MarkerSuperElementRigid(
+            bodyNumber=links[i]["oFFRFreducedOrder"], meshNodeNumbers=list(range(first, first + 4)),
+            weightingFactors=[0.25] * 4))
+
+    def inboard(j):
+        if j == 0:
+            p = end_position(0, 0)
+            return mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=ground,
+                                                    localPosition=[p[0], p[1], 0.0]))
+        return section(j - 1, 1)
+
+    def root_pose(j):
+        x, y, ang = state.frames[j]
+        return ((x, y, ang + float(bases[j].slopes[0] @ state.modal[j])), state.frame_rates[j])
+
+    springs = run.moment_items(mbs, ii, chain, [state.theta1] + list(chain.theta), inboard,
+                               lambda j: section(j, 0))
+    return springs, run.hub_items(mbs, ii, chain, lambda j: section(j, 0), root_pose)
 
 
 def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSettings,
@@ -451,7 +559,10 @@ def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSetti
     qd = np.hstack([np.column_stack([per[("frame_t", i)][:, [0, 1, 5]], per[("modal_t", i)]])
                     for i in range(n)])
     ke = sum(per[("ke", i)][:, 0] for i in range(n))
-    pe = sum(per[("pe", i)][:, 0] for i in range(n))
+    hub_names = [k for k in system.layout["sensors"] if k.startswith("hub_ke")]
+    if hub_names:
+        ke = ke + sum(v[:len(t), 0] for v in run.sensor_series(record, hub_names)[1])
+    pe = sum(per[("pe", i)][:, 0] for i in range(n)) + run.spring_energy(system, record, len(t))
     signals = {MODAL_KEY: np.hstack([per[("modal", i)] for i in range(n)]),
                "kinetic_energy": ke, "potential_energy": pe}
     return run.history(system, record, step, t=t, joint_angles=joint, tip=tip, energy=ke + pe,
@@ -497,6 +608,7 @@ def simulate(chain: Chain, *, modes: int = DEFAULT_MODES, basis: str = DEFAULT_B
         ``model="ffrf"``; ``q``/``qd`` hold per link (x, y, angle, modal coordinates) of
         the frame; ``energy`` is Exudyn's kinetic plus potential energy of the bodies.
     """
+    run.check_locks_unbent(chain, amplitude)
     drive = run.driven_joint1(chain, prescribed)
     if drive is not None:
         theta1, rates = run.drive_start(chain, drive, rates)

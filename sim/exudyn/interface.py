@@ -134,6 +134,7 @@ class FloatingFrame(ExudynModel):
 
     name = "ffrf"
     Options = FfrfOptions
+    joints = True
     index3_pumping = True  # README: 4.8e-3 over a 20 s fast coast at rho_inf = 1
     #: (basis, modes per link) a trade study compares.
     LADDER = (("clamped-free-static", 4), ("clamped-free-static", 8), ("mass-augmented", 5),

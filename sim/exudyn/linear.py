@@ -43,7 +43,15 @@ MODELS = ("ancf", "ffrf")
 
 def omega_squared(system) -> np.ndarray:
     """Signed omega^2 of an assembled Exudyn system, constraints projected out, ascending."""
-    w2, _ = system.mbs.ComputeODE2Eigenvalues(useAbsoluteValues=False,
+    import exudyn
+    settings = exudyn.SimulationSettings()
+    # at rest every joint spring is at its offset (no moment), so the connectors' Jacobian
+    # derivative term is zero; Exudyn has none analytic for MarkerSuperElementRigid and
+    # otherwise differentiates it numerically, which put the floating frame's rigid modes at
+    # omega^2 ~ 1.5e-12 of the top instead of ~1e-17 (docs/exudyn.md)
+    settings.staticSolver.newton.numericalDifferentiation.jacobianConnectorDerivative = False
+    w2, _ = system.mbs.ComputeODE2Eigenvalues(simulationSettings=settings,
+                                             useAbsoluteValues=False,
                                              ignoreAlgebraicEquations=False)
     return np.sort(np.asarray(w2, dtype=float))
 

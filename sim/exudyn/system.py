@@ -25,6 +25,7 @@ Integration settings, and why:
 from __future__ import annotations
 
 import contextlib
+import math
 import signal
 import threading
 import time
@@ -415,29 +416,125 @@ def hub_inertias(chain: Chain) -> list[float]:
     return [float(chain.hub.J)] + [float(j.J) for j in chain.joints]
 
 
-def add_hub(mbs, ii, inertia: float, marker: int, *, reference, pose, rate) -> dict:
+def joint_stiffnesses(chain: Chain) -> list:
+    """Rotational stiffness of every joint, 0 the base: None for a free base, inf for a
+    clamped one or a locked joint."""
+    base = {"pinned": chain.hub.k, "clamped": math.inf}.get(chain.inboard)
+    return [base] + [j.k for j in chain.joints]
+
+
+def moment_items(mbs, ii, chain: Chain, rest, inboard_marker, outboard_marker,
+                 torques=(), damping: float = 0.0) -> dict:
+    """The joints' springs and locks between rigid markers, with Exudyn's own items.
+
+    A spring (or a joint that takes a torque input, or damping) is an
+    ``ObjectConnectorTorsionalSpringDamper`` whose ``offset`` is the joint's angle at rest,
+    ``rest[j]``; a lock (k = inf, a clamped base) is an ``ObjectJointGeneric`` that
+    constrains the rotation about z at that angle.
+
+    Parameters
+    ----------
+    rest : sequence
+        Rest angle of every joint, 0 the base (theta_1, theta_2, ...).
+    inboard_marker, outboard_marker : callable
+        ``f(j)``: a new rigid marker on the inboard side of joint j (j = 0: ground at the
+        base) and on the outboard link's root.
+    torques : collection
+        Joints that take a torque input (they get a connector even at k = 0).
+    damping : float
+        Viscous damping of every connector (N m s/rad).
+
+    Returns
+    -------
+    dict
+        ``{joint: connector}`` of the torsional spring-dampers.
+    """
+    out = {}
+    for j, k in enumerate(joint_stiffnesses(chain)):
+        if k is None or (k == 0.0 and damping == 0.0 and j not in torques):
+            continue
+        m0, m1 = inboard_marker(j), outboard_marker(j)
+        if math.isinf(k):
+            c, s = math.cos(rest[j]), math.sin(rest[j])
+            rot = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+            mbs.AddObject(ii.ObjectJointGeneric(markerNumbers=[m0, m1],
+                                                constrainedAxes=[0, 0, 0, 0, 0, 1],
+                                                rotationMarker0=rot))
+            continue
+        out[j] = mbs.AddObject(ii.ObjectConnectorTorsionalSpringDamper(
+            markerNumbers=[m0, m1], stiffness=float(k), damping=float(damping),
+            offset=float(rest[j])))
+    return out
+
+
+def hub_items(mbs, ii, chain: Chain, root_marker, root_pose) -> dict:
+    """A hub body (:func:`add_hub`) for every joint with J > 0.
+
+    ``root_marker(j)`` is a new rigid marker on the outboard link's root of joint j (the hub
+    turns with it), ``root_pose(j)`` its initial ``(pose, rate)``, each (x, y, angle).
+    Returns ``{joint: items}``.
+    """
+    out = {}
+    for j, J in enumerate(hub_inertias(chain)):
+        if J > 0.0:
+            pose, rate = root_pose(j)
+            out[j] = add_hub(mbs, ii, J, root_marker(j), pose=pose, rate=rate)
+    return out
+
+
+def add_hub(mbs, ii, inertia: float, marker: int, *, pose, rate) -> dict:
     """A hub of rotary inertia J glued to a rigid marker of a link's root.
 
     A massless ``ObjectRigidBody2D`` (inertia J) on its own ``NodeRigidBody2D``, tied to
     ``marker`` by an ``ObjectJointGeneric`` that constrains x, y and the rotation about z:
-    the hub turns and moves with the root (the joint's point mass, if any, is carried
-    elsewhere).  ``reference`` is the node's reference (x, y, angle), ``pose`` and ``rate``
-    its initial pose and velocity, which must agree with the marker's.
+    the hub turns and moves with the root (the joint's point mass is carried by the link).
+    ``pose`` (the node's reference) and ``rate`` are its initial (x, y, angle) and velocity,
+    which must be the marker's.
 
     Returns
     -------
     dict
         ``node``, ``body``, ``joint`` item numbers.
     """
-    ref = [float(v) for v in reference]
-    start = [float(p) - r for p, r in zip(pose, ref)]
-    start[2] = (start[2] + np.pi) % (2 * np.pi) - np.pi  # atan2's branch
-    node = mbs.AddNode(ii.NodeRigidBody2D(
-        referenceCoordinates=ref, initialCoordinates=start,
-        initialVelocities=[float(v) for v in rate]))
-    body = mbs.AddObject(ii.ObjectRigidBody2D(mass=0.0, inertia=float(inertia),
-                                              nodeNumber=node))
+    node = mbs.AddNode(ii.NodeRigidBody2D(referenceCoordinates=[float(p) for p in pose],
+                                          initialVelocities=[float(v) for v in rate]))
+    body = mbs.AddObject(ii.ObjectRigidBody2D(mass=0.0, inertia=float(inertia), nodeNumber=node))
     m_hub = mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=node))
     joint = mbs.AddObject(ii.ObjectJointGeneric(markerNumbers=[marker, m_hub],
                                                 constrainedAxes=[1, 1, 0, 0, 0, 1]))
     return {"node": node, "body": body, "joint": joint}
+
+
+def spring_sensors(mbs, ii, springs: dict) -> dict:
+    """A relative-rotation sensor on every torsional connector, ``{"spring{j}": sensor}``."""
+    exu, _ = import_exudyn()
+    return {f"spring{j}": mbs.AddSensor(ii.SensorObject(
+        objectNumber=obj, outputVariableType=exu.OutputVariableType.Rotation,
+        storeInternal=True, writeToFile=False)) for j, obj in springs.items()}
+
+
+def spring_energy(system: ExudynSystem, record: RunRecord, nt: int) -> np.ndarray:
+    """Potential energy of the joint springs, ``sum k (dtheta - offset)^2 / 2`` over the first
+    ``nt`` samples (the connectors' own energy: Exudyn's body sensors do not see it)."""
+    out = np.zeros(nt)
+    for j, obj in system.layout.get("springs", {}).items():
+        k = float(system.mbs.GetObjectParameter(obj, "stiffness"))
+        off = float(system.mbs.GetObjectParameter(obj, "offset"))
+        rot = np.atleast_2d(record.data[f"spring{j}"])[:nt, 1]
+        d = (rot - off + np.pi) % (2 * np.pi) - np.pi  # the connector measures in (-pi, pi]
+        out += 0.5 * k * d ** 2
+    return out
+
+
+def check_locks_unbent(chain: Chain, amplitude) -> None:
+    """A time run of a chain with a locked inner joint starts unbent (``amplitude`` 0).
+
+    The shared initial state (:mod:`flexchain.sim.initial`) bends every link in its own frame
+    with ``w(0) = w'(0) = 0``, so at a locked joint the slope jumps by the inboard link's
+    ``w'(L)``: the lock's constraint is violated at t = 0 (ANCF's Newton failed at 0.77 s of a
+    2-link coast, the floating frame lost 1.3e-3 of its energy in 1 s).
+    """
+    from flexchain.truth.checks import OptionError
+    if any(math.isinf(j.k) for j in chain.joints) and (amplitude is None or amplitude != 0.0):
+        raise OptionError("amplitude", "must be 0 for a chain with a locked inner joint (k=inf): "
+                          "the shared initial bend is not slope-continuous across a lock")
