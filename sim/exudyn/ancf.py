@@ -408,15 +408,5 @@ def simulate(chain: Chain, *, elements: int = DEFAULT_ELEMENTS, ea_ratio: float 
         run.drive_coordinate(system.mbs, ii, root, 2, lambda t: math.cos(drive(t)[0]) - ref[0])
         run.drive_coordinate(system.mbs, ii, root, 3, lambda t: math.sin(drive(t)[0]) - ref[1])
         system.mbs.Assemble()
-    if torques:
-        springs = system.layout["springs"]
-        items = [(springs[j], p) for j, p in torques.items()]
-
-        def pre_step(mbs, t):
-            # the connector's torque acts against the relative rotation: an actuation
-            # torque tau on the outboard link is -tau there
-            for obj, prof in items:
-                mbs.SetObjectParameter(obj, "torque", -float(prof(t)[0]))
-
-        system.layout["pre_step"] = pre_step
+    run.torque_inputs(system, torques)
     return run.run_and_convert(system, step_settings, convert, state)

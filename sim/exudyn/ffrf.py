@@ -421,7 +421,7 @@ def _add_link(mbs, ii, basis: LinkBasis, frame, frame_rate, q0, sections: bool =
 
 
 def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = False,
-          bases=None) -> run.ExudynSystem:
+          bases=None, torques=(), joint_damping: float = 0.0) -> run.ExudynSystem:
     """A fresh, assembled Exudyn system of the floating-frame chain.
 
     Parameters
@@ -435,6 +435,10 @@ def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = Fals
         and rates, kinetic and potential energy of every link).
     bases : list of LinkBasis, optional
         Precomputed ``model.link_bases()``.
+    torques : collection
+        Joints (0-based, 0 the base) that take a torque input: they get a connector.
+    joint_damping : float
+        Viscous damping of every joint (N m s/rad), in the connectors.
     """
     exu, ii = run.import_exudyn()
     t0 = time.perf_counter()
@@ -446,7 +450,8 @@ def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = Fals
     gnode = mbs.AddNode(ii.NodePointGround())
     m_ground_coord = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=gnode, coordinate=0))
     links = []
-    sections = not chain.moment_free  # rigid end sections for the joints' moments
+    # rigid end sections for the joints' moments
+    sections = not chain.moment_free or bool(torques) or joint_damping > 0.0
     for i, b in enumerate(bases):
         d = _add_link(mbs, ii, b, state.frames[i], state.frame_rates[i], state.modal[i],
                       sections=sections)
@@ -477,8 +482,8 @@ def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = Fals
                                                                              end_marker(i + 1, 0)])))
     if chain.outboard == "pinned":
         joints.append(ground_pin(chain.n - 1, 1))
-    springs, hubs = ({}, {}) if not sections else _joint_items(mbs, ii, chain, ground, links,
-                                                               bases, state, end_position)
+    springs, hubs = ({}, {}) if not sections else _joint_items(
+        mbs, ii, chain, ground, links, bases, state, end_position, torques, joint_damping)
 
     sens = {}
     if sensors:
@@ -506,7 +511,8 @@ def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = Fals
                                                    storeInternal=True, writeToFile=False))
     mbs.Assemble()
     layout = {"ground": ground, "links": links, "joints": joints, "sensors": sens,
-              "modes": [b.modes for b in bases], "springs": springs, "hubs": hubs}
+              "modes": [b.modes for b in bases], "springs": springs, "hubs": hubs,
+              "root_slopes": [b.slopes[0] for b in bases]}
     return run.ExudynSystem(SC=SC, mbs=mbs, model="ffrf", chain=chain, settings=model.settings(),
                             # no stiff term acts on coordinates of size L (the reduced
                             # stiffness multiplies modal coordinates ~ A): Exudyn's own
@@ -515,7 +521,7 @@ def build(model: FfrfModel, state: FfrfState | None = None, sensors: bool = Fals
                             wall_build=time.perf_counter() - t0)
 
 
-def _joint_items(mbs, ii, chain, ground, links, bases, state, end_position):
+def _joint_items(mbs, ii, chain, ground, links, bases, state, end_position, torques, damping):
     """Springs, locks and hubs on ``MarkerSuperElementRigid`` markers of the rigid end
     sections (:func:`rigid_section_nodes`), with :func:`system.moment_items` and
     :func:`system.hub_items`; joint masses are in the link bases (:meth:`FfrfModel.link_bases`).
@@ -538,7 +544,7 @@ def _joint_items(mbs, ii, chain, ground, links, bases, state, end_position):
         return ((x, y, ang + float(bases[j].slopes[0] @ state.modal[j])), state.frame_rates[j])
 
     springs = run.moment_items(mbs, ii, chain, [state.theta1] + list(chain.theta), inboard,
-                               lambda j: section(j, 0))
+                               lambda j: section(j, 0), torques, damping)
     return springs, run.hub_items(mbs, ii, chain, lambda j: section(j, 0), root_pose)
 
 
@@ -563,8 +569,11 @@ def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSetti
     if hub_names:
         ke = ke + sum(v[:len(t), 0] for v in run.sensor_series(record, hub_names)[1])
     pe = sum(per[("pe", i)][:, 0] for i in range(n)) + run.spring_energy(system, record, len(t))
+    roots = absolute + np.column_stack([per[("modal", i)] @ s0 for i, s0
+                                        in enumerate(system.layout["root_slopes"])])
     signals = {MODAL_KEY: np.hstack([per[("modal", i)] for i in range(n)]),
-               "kinetic_energy": ke, "potential_energy": pe}
+               "kinetic_energy": ke, "potential_energy": pe,
+               "root_angles": run.unwrap_relative(roots, chain, theta1) if len(t) else roots}
     return run.history(system, record, step, t=t, joint_angles=joint, tip=tip, energy=ke + pe,
                        q=q, qd=qd, signals=signals, extra_settings={"angles": "frame"})
 
@@ -573,7 +582,8 @@ def simulate(chain: Chain, *, modes: int = DEFAULT_MODES, basis: str = DEFAULT_B
              rates=None, theta1: float = 0.0,
              amplitude: float | None = None, duration: float, step: float, rho_inf: float = 1.0,
              dt_out: float | None = None, linear_solver: str = "sparse",
-             prescribed=None) -> TimeHistory:
+             prescribed=None, torques: dict | None = None,
+             joint_damping: float = 0.0) -> TimeHistory:
     """Torque-free motion of the floating-frame chain from the shared initial state.
 
     Parameters
@@ -601,6 +611,11 @@ def simulate(chain: Chain, *, modes: int = DEFAULT_MODES, basis: str = DEFAULT_B
         root-tangent shapes (its family if that is ``clamped-free-static`` or
         ``clamped-free``, else ``clamped-free``; ``root_frames``), so the drive clamps its
         root; ``theta1`` and the first rate are the profile's at t = 0.
+    torques : dict, optional
+        ``{joint (0-based, 0 the base): profile}``: joint torques (N m) of
+        :mod:`flexchain.sim.profiles` profiles, positive turning the outboard link forward.
+    joint_damping : float
+        Viscous damping of every joint (N m s/rad), in the torsional connectors.
 
     Returns
     -------
@@ -621,7 +636,10 @@ def simulate(chain: Chain, *, modes: int = DEFAULT_MODES, basis: str = DEFAULT_B
     bases = model.link_bases()
     state = initial_coordinates(model, bases, theta1=theta1, rates=rates, amplitude=amplitude)
     run.check_tip_at_rest(chain, _tip_velocity(state, bases[-1]), state.rates)
-    system = build(model, state, sensors=True, bases=bases)
+    torques = dict(torques or {})
+    system = build(model, state, sensors=True, bases=bases, torques=torques,
+                   joint_damping=joint_damping)
+    run.torque_inputs(system, torques)
     if drive is not None:
         _, ii = run.import_exudyn()
         ang0 = state.frames[0][2]  # the reference rotation: the constraint acts on the change

@@ -51,6 +51,10 @@ class ExudynModel(Model):
                 "linear_solver": self.options.linear_solver}
 
 
+JOINT_DAMPING = option(0.0, help="viscous damping of every joint (time runs)", unit="N m s/rad",
+                       lo=0.0, hi=1e9, metavar="C")
+
+
 def _check_ffrf_basis(name: str, value) -> str:
     if not isinstance(value, str) or not all(f.strip() in ffrf.BASES for f in value.split(",")):
         raise OptionError(name, f"must be one of {', '.join(ffrf.BASES)}, or one per link "
@@ -69,8 +73,7 @@ class AncfOptions(Options):
                                     default_text="1e9 to linearize, 1e7 for time runs")
     linear_solver: str = LINEAR_SOLVER
     spin_rate: float = SPIN_RATE
-    joint_damping: float = option(0.0, help="viscous damping of every joint (time runs)",
-                                  unit="N m s/rad", lo=0.0, hi=1e9, metavar="C")
+    joint_damping: float = JOINT_DAMPING
 
 
 @register
@@ -126,6 +129,7 @@ class FfrfOptions(Options):
     modes: int = option(ffrf.DEFAULT_MODES, help="elastic shapes per link", kind=int, lo=1,
                         hi=MAX_FFRF_MODES, metavar="N")
     linear_solver: str = LINEAR_SOLVER
+    joint_damping: float = JOINT_DAMPING
 
 
 @register
@@ -135,6 +139,7 @@ class FloatingFrame(ExudynModel):
     name = "ffrf"
     Options = FfrfOptions
     joints = True
+    inputs = ("torque",)
     index3_pumping = True  # README: 4.8e-3 over a 20 s fast coast at rho_inf = 1
     #: (basis, modes per link) a trade study compares.
     LADDER = (("clamped-free-static", 4), ("clamped-free-static", 8), ("mass-augmented", 5),
@@ -163,4 +168,5 @@ class FloatingFrame(ExudynModel):
         return ffrf.simulate(self.chain, modes=self.options.modes, basis=self.options.basis,
                              theta1=initial.theta1, rates=initial.rates,
                              amplitude=initial.amplitude, prescribed=prescribed,
-                             **self.step_settings(run))
+                             torques=inputs.get("torque"),
+                             joint_damping=self.options.joint_damping, **self.step_settings(run))

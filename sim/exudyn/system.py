@@ -461,9 +461,14 @@ def moment_items(mbs, ii, chain: Chain, rest, inboard_marker, outboard_marker,
                                                 constrainedAxes=[0, 0, 0, 0, 0, 1],
                                                 rotationMarker0=rot))
             continue
+        # the data node makes the measured rotation continuous: without it the connector
+        # reads it in (-pi, pi], and a joint passing pi from its rest angle saw its spring
+        # torque flip (a 2-link coast from 172 deg at 1 rad/s: Newton failure, energy x12)
+        turns = mbs.AddNode(ii.NodeGenericData(numberOfDataCoordinates=1,
+                                               initialCoordinates=[0.0]))
         out[j] = mbs.AddObject(ii.ObjectConnectorTorsionalSpringDamper(
-            markerNumbers=[m0, m1], stiffness=float(k), damping=float(damping),
-            offset=float(rest[j])))
+            markerNumbers=[m0, m1], nodeNumber=turns, stiffness=float(k),
+            damping=float(damping), offset=float(rest[j])))
     return out
 
 
@@ -521,8 +526,7 @@ def spring_energy(system: ExudynSystem, record: RunRecord, nt: int) -> np.ndarra
         k = float(system.mbs.GetObjectParameter(obj, "stiffness"))
         off = float(system.mbs.GetObjectParameter(obj, "offset"))
         rot = np.atleast_2d(record.data[f"spring{j}"])[:nt, 1]
-        d = (rot - off + np.pi) % (2 * np.pi) - np.pi  # the connector measures in (-pi, pi]
-        out += 0.5 * k * d ** 2
+        out += 0.5 * k * (rot - off) ** 2
     return out
 
 
@@ -538,3 +542,22 @@ def check_locks_unbent(chain: Chain, amplitude) -> None:
     if any(math.isinf(j.k) for j in chain.joints) and (amplitude is None or amplitude != 0.0):
         raise OptionError("amplitude", "must be 0 for a chain with a locked inner joint (k=inf): "
                           "the shared initial bend is not slope-continuous across a lock")
+
+
+def torque_inputs(system: ExudynSystem, torques: dict) -> None:
+    """Drive the connectors of ``torques`` (``{joint: profile}``) through their ``torque``,
+    set before every step (``layout["pre_step"]``, called by :func:`run_dynamic`).
+
+    The connector's torque acts against the relative rotation: an actuation torque tau on
+    the outboard link is -tau there.
+    """
+    if not torques:
+        return
+    springs = system.layout["springs"]
+    items = [(springs[j], p) for j, p in torques.items()]
+
+    def pre_step(mbs, t):
+        for obj, prof in items:
+            mbs.SetObjectParameter(obj, "torque", -float(prof(t)[0]))
+
+    system.layout["pre_step"] = pre_step
