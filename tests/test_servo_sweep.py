@@ -59,7 +59,6 @@ def test_servo_torques_are_the_anchor_motion():
 
 
 @pytest.mark.parametrize("argv,flag", [
-    (["scene", "servo-sweep", "--model", "ffrf"], "--model"),
     (["scene", "servo-sweep", "--kp", "0"], "--kp"),
     (["scene", "servo-sweep", "--theta-deg"], "--theta-deg"),
     (["scene", "servo-sweep", "--theta-deg", "0", "0", "--theta-end-deg", "1", "2", "3"],
@@ -68,8 +67,7 @@ def test_servo_torques_are_the_anchor_motion():
     (["simulate", "--theta-deg", "0", "--torque", "2:ramp:value=1"], "--torque"),
     (["simulate", "--theta-deg", "0", "--torque", "2:constant:value=1",
       "--prescribe", "2:constant:value=0"], "--prescribe"),
-    (["simulate", "--model", "ffrf", "--theta-deg", "0", "--torque", "2:constant:value=1"],
-     "--torque")])
+    (["simulate", "--theta-deg", "0", "--torque", "2:spin:value=1"], "--torque")])
 def test_bad_servo_and_input_flags_exit_2_naming_the_flag(capsys, argv, flag):
     assert main(argv) == 2
     err = capsys.readouterr().err
