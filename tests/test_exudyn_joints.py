@@ -62,21 +62,27 @@ HUBS = {
 }
 
 
+def ladder_errors(model: str, chain, option: str, values) -> list:
+    """Largest error of the first four frequencies against truth.frame at each setting of
+    ``option``; the rigid-mode counts checked on the way."""
+    tr = natural_frequencies(chain, 4)
+    err = []
+    for v in values:
+        r = get_model(model)(chain, **{option: v}).linearize(4)
+        assert r.zero_modes == r.expected_zero_modes == tr.zero_modes
+        err.append(np.max(np.abs(r.frequencies / tr.frequencies - 1)))
+    return err
+
+
 @pytest.mark.parametrize("name", list(HUBS))
 def test_ancf_hub_inertia_converges_to_the_truth(name):
     """A rigid hub body (ObjectRigidBody2D) glued to the root node: 4, 8, 16 elements against
     truth.frame; measured log-log slope -3.81..-3.94."""
     chain, measured = HUBS[name]
-    tr = natural_frequencies(chain, 4)
     elements = (4, 8, 16)
-    err = []
-    for E in elements:
-        r = get_model("ancf")(chain, elements=E).linearize(4)
-        assert r.zero_modes == r.expected_zero_modes == tr.zero_modes
-        err.append(np.max(np.abs(r.frequencies / tr.frequencies - 1)))
+    err = ladder_errors("ancf", chain, "elements", elements)
     assert err[-1] <= 3 * measured
-    slope = np.polyfit(np.log(elements), np.log(err), 1)[0]
-    assert slope <= -3.5
+    assert np.polyfit(np.log(elements), np.log(err), 1)[0] <= -3.5
 
 
 def test_ancf_hubs_with_springs_and_masses():
@@ -136,13 +142,8 @@ def test_ffrf_joints_converge_to_the_truth(name):
     (ObjectRigidBody2D) on MarkerSuperElementRigid markers of rigid end sections; 2, 4, 8
     shapes per link; measured log-log slopes -5.2 .. -8.0."""
     chain, measured = FFRF_CHAINS[name]
-    tr = natural_frequencies(chain, 4)
     modes = (2, 4, 8)
-    err = []
-    for N in modes:
-        r = get_model("ffrf")(chain, modes=N).linearize(4)
-        assert r.zero_modes == r.expected_zero_modes == tr.zero_modes
-        err.append(np.max(np.abs(r.frequencies / tr.frequencies - 1)))
+    err = ladder_errors("ffrf", chain, "modes", modes)
     assert err[-1] <= 3 * measured
     assert np.polyfit(np.log(modes), np.log(err), 1)[0] <= -4.5
 

@@ -50,6 +50,12 @@ the frame angles: theta_1 = frame 1 from the ground x axis, theta_i = frame i mi
 i-1.  No basis has root-tangent frames, so these differ from the root slopes (what the ANCF
 model reports) by O(A / L): at t = 0 the clamped families' frames turn by 0.825 A / L_i.
 
+Joints that carry moments (springs, locks, a clamped base, hub inertias, torque inputs) act
+on ``MarkerSuperElementRigid`` markers of rigid end sections, four massless mesh nodes per
+end (:func:`rigid_section_nodes`), with the items of :func:`system.moment_items` and
+:func:`system.hub_items`; links next to such a joint take enriched bases (:func:`link_basis`)
+and joint masses sit at x = L of the inboard link.  ``docs/exudyn.md`` has the measurements.
+
 The model is the linear floating frame: no geometric stiffening (no foreshortening of the
 shapes), like the native assumed-modes model without it.
 """
