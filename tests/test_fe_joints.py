@@ -178,13 +178,27 @@ def test_models_refuse_joint_moments_unless_they_represent_them():
     res = get_model("fe")(chain, elements=8).linearize(count=4)
     assert np.allclose(res.frequencies, fe_freq("cf2-spring-45", 8)[:4], rtol=1e-15, atol=0)
     assert res.zero_modes == 0
-    from flexchain.sim.base import MODELS
-    refusing = [n for n, cls in sorted(MODELS.items()) if not cls.joints]
-    assert refusing == ["ffrf"]  # amm and ancf carry joints (tests/test_amm_joints.py, ..exudyn..)
-    for name in refusing:
-        for bad, flag in ((chain, "--ends"),
-                          (Chain.uniform(2, theta=0.3, joint=Joint(m=0.1)), "--joint"),
-                          (Chain.uniform(2, theta=0.3, hub=Hub(J=0.1)), "--hub")):
-            with pytest.raises(OptionError) as exc:
-                get_model(name)(bad)
-            assert exc.value.flag == flag and "moment-free" in str(exc.value)
+    from dataclasses import dataclass
+
+    from flexchain.sim.base import MODELS, Model
+    from flexchain.sim.options import Options
+    # every registered model carries joints (tests/test_amm_joints.py, test_exudyn_joints.py)
+    assert [n for n, cls in sorted(MODELS.items()) if not cls.joints] == []
+
+    @dataclass(frozen=True)
+    class PinsOptions(Options):
+        pass
+
+    class Pins(Model):  # a model of moment-free pins only (Model.joints = False)
+        name = "pins"
+        Options = PinsOptions
+
+        def linearize(self, count=None, of_run=False):
+            raise AssertionError("not reached")
+
+    for bad, flag in ((chain, "--ends"),
+                      (Chain.uniform(2, theta=0.3, joint=Joint(m=0.1)), "--joint"),
+                      (Chain.uniform(2, theta=0.3, hub=Hub(J=0.1)), "--hub")):
+        with pytest.raises(OptionError) as exc:
+            Pins(bad)
+        assert exc.value.flag == flag and "moment-free" in str(exc.value)
