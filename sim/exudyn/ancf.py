@@ -19,8 +19,8 @@ separate: :func:`simulate` here (through :mod:`sim.exudyn_run`), eigenvalues in
   so that the chain rests there; a joint torque input is the same connector's ``torque``
   (set before every step; it holds the joint's spring and damping too); a joint mass is an
   ``ObjectMassPoint2D`` on the inboard link's end node.  A locked joint or clamped base is an
-  ``ObjectJointGeneric`` between the same markers, translation and rotation about z
-  constrained (as Exudyn's example ``ANCFrotatingCable2D.py`` ties a cable node to a rigid
+  ``ObjectJointGeneric`` between the same markers, the rotation about z constrained (the
+  revolute joint holds the position; as Exudyn's example ``ANCFrotatingCable2D.py`` ties a cable node to a rigid
   body).  A hub inertia J (``Hub.J``, ``Joint.J``) is a massless ``ObjectRigidBody2D`` of
   inertia J on its own ``NodeRigidBody2D``, glued to the outboard link's root node by an
   ``ObjectJointGeneric`` (x, y and rotation about z; :func:`system.add_hub`): a slope node
