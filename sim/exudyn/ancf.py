@@ -19,10 +19,12 @@ separate: :func:`simulate` here (through :mod:`sim.exudyn_run`), eigenvalues in
   so that the chain rests there; a joint torque input is the same connector's ``torque``
   (set before every step; it holds the joint's spring and damping too); a joint mass is an
   ``ObjectMassPoint2D`` on the inboard link's end node.  A locked joint or clamped base is an
-  ``ObjectJointGeneric`` between the same markers, translation and rotation about z
-  constrained (as Exudyn's example ``ANCFrotatingCable2D.py`` ties a cable node to a rigid
-  body).  Hub inertias are refused: a slope node has no rotary inertia, and a
-  ``RigidBody2D`` hub glued to it is not built here.
+  ``ObjectJointGeneric`` between the same markers, the rotation about z constrained (the
+  revolute joint holds the position; as Exudyn's example ``ANCFrotatingCable2D.py`` ties a cable node to a rigid
+  body).  A hub inertia J (``Hub.J``, ``Joint.J``) is a massless ``ObjectRigidBody2D`` of
+  inertia J on its own ``NodeRigidBody2D``, glued to the outboard link's root node by an
+  ``ObjectJointGeneric`` (x, y and rotation about z; :func:`system.add_hub`): a slope node
+  itself has no rotary inertia.
 * The cable is extensible; the truth is axially rigid.  The axial stiffness of link i is
   ``EA_i = ea_ratio * EI_i / L_i^2``: :data:`DEFAULT_EA_RATIO` = 1e9 for linearizations,
   :data:`DEFAULT_EA_RATIO_TIME` = 1e7 for time runs (``docs/exudyn.md`` gives the measurements
@@ -195,17 +197,6 @@ def initial_coordinates(model: AncfModel, theta1: float = 0.0, rates=None,
     return AncfState(tuple(ref), tuple(disp), tuple(vel), float(theta1), r_rates, float(amplitude))
 
 
-def check_joints(chain: Chain) -> None:
-    """Refuse what the builder does not represent: hub inertias (module docstring)."""
-    from flexchain.truth.checks import OptionError
-    if chain.hub.J > 0:
-        raise OptionError("hub", "J > 0 (a hub inertia) is not represented by the Exudyn ANCF "
-                          "model (a NodePoint2DSlope1 node has no rotary inertia)")
-    if any(j.J > 0 for j in chain.joints):
-        raise OptionError("joint", "J > 0 (a hub inertia) is not represented by the Exudyn "
-                          "ANCF model (a NodePoint2DSlope1 node has no rotary inertia)")
-
-
 def build(model: AncfModel, state: AncfState | None = None, sensors: bool = False,
           torques: dict | None = None, joint_damping: float = 0.0) -> run.ExudynSystem:
     """A fresh, assembled Exudyn system of the ANCF chain.
@@ -262,8 +253,8 @@ def build(model: AncfModel, state: AncfState | None = None, sensors: bool = Fals
             markerNumbers=[node_marker(nodes[i][-1]), node_marker(nodes[i + 1][0])])))
     if chain.outboard == "pinned":
         joints.append(ground_pin(nodes[-1][-1], state.reference[-1][-1, :2] + state.displacement[-1][-1, :2]))
-    springs = _joint_items(mbs, ii, chain, ground, nodes, state, torques or {}, joint_damping,
-                           node_marker)
+    springs, hubs, joint_masses = _joint_items(mbs, ii, chain, ground, nodes, state, torques or {},
+                                 joint_damping)
     tip_mass = None
     if chain.tip_mass > 0.0:
         tip_mass = mbs.AddObject(ii.ObjectMassPoint2D(mass=chain.tip_mass, nodeNumber=nodes[-1][-1]))
@@ -280,51 +271,52 @@ def build(model: AncfModel, state: AncfState | None = None, sensors: bool = Fals
         for i in range(chain.n):
             sens[f"inboard{i}"] = node_sensor(nodes[i][0], ovt.CoordinatesTotal)
             sens[f"outboard{i}"] = node_sensor(nodes[i][-1], ovt.CoordinatesTotal)
-        bodies = [o for link in elements for o in link] + ([tip_mass] if tip_mass is not None else [])
+        sens.update(run.spring_sensors(mbs, ii, springs))
+        bodies = ([o for link in elements for o in link] + ([tip_mass] if tip_mass is not None else [])
+                  + joint_masses + [h["body"] for h in hubs.values()])
         for k, o in enumerate(bodies):
             for tag, var in (("ke", ovt.KineticEnergy), ("pe", ovt.PotentialEnergy)):
                 sens[f"{tag}{k}"] = mbs.AddSensor(ii.SensorBody(bodyNumber=o, outputVariableType=var,
                                                                 storeInternal=True, writeToFile=False))
     mbs.Assemble()
     layout = {"ground": ground, "nodes": nodes, "elements": elements, "joints": joints,
-              "tip_mass": tip_mass, "sensors": sens, "springs": springs}
+              "tip_mass": tip_mass, "sensors": sens, "springs": springs,
+              "hubs": hubs}
     return run.ExudynSystem(SC=SC, mbs=mbs, model="ancf", chain=chain, settings=model.settings(),
                             layout=layout, residual_scale=model.residual_scale,
                             wall_build=time.perf_counter() - t0)
 
 
-def _joint_items(mbs, ii, chain, ground, nodes, state, torques, damping, node_marker):
-    """Springs, locks, joint masses and torque connectors (module docstring); returns
-    ``{joint (0-based, 0 the base): connector}`` of the torsional spring-dampers."""
-    check_joints(chain)
-    import numpy as _np
-    stiff = [chain.hub.k if chain.inboard == "pinned" else None] + [j.k for j in chain.joints]
-    if chain.inboard == "clamped":
-        stiff[0] = math.inf
-    rest = [state.theta1] + list(chain.theta)
-    out = {}
-    for j, k in enumerate(stiff):
-        if k is None or (k == 0.0 and damping == 0.0 and j not in torques):
-            continue
+def _joint_items(mbs, ii, chain, ground, nodes, state, torques, damping):
+    """Springs, locks, joint masses, hubs and torque connectors (module docstring); returns
+    the connectors ``{joint (0-based, 0 the base): item}``, the hubs ``{joint: items}``
+    (:func:`system.moment_items`, :func:`system.hub_items`) and the joint mass points."""
+    def inboard(j):
         if j == 0:
-            m0 = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=ground, localPosition=[
-                *map(float, state.reference[0][0, :2] + state.displacement[0][0, :2]), 0.0]))
-        else:
-            m0 = mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=nodes[j - 1][-1]))
-        m1 = mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=nodes[j][0]))
-        if math.isinf(k):
-            c, s = math.cos(rest[j]), math.sin(rest[j])
-            rot = _np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-            mbs.AddObject(ii.ObjectJointGeneric(markerNumbers=[m0, m1], constrainedAxes=[
-                0, 0, 0, 0, 0, 1], rotationMarker0=rot.tolist()))
-            continue
-        out[j] = mbs.AddObject(ii.ObjectConnectorTorsionalSpringDamper(
-            markerNumbers=[m0, m1], stiffness=float(k), damping=float(damping),
-            offset=float(rest[j])))
-    for j, jt in enumerate(chain.joints):
-        if jt.m > 0.0:
-            mbs.AddObject(ii.ObjectMassPoint2D(physicsMass=jt.m, nodeNumber=nodes[j][-1]))
-    return out
+            base = state.reference[0][0, :2] + state.displacement[0][0, :2]
+            return mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=ground,
+                                                    localPosition=[*map(float, base), 0.0]))
+        return mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=nodes[j - 1][-1]))
+
+    def root(j):
+        return mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=nodes[j][0]))
+
+    out = run.moment_items(mbs, ii, chain, [state.theta1] + list(chain.theta), inboard, root,
+                           torques, damping)
+    masses = [mbs.AddObject(ii.ObjectMassPoint2D(mass=jt.m, nodeNumber=nodes[j][-1]))
+              for j, jt in enumerate(chain.joints) if jt.m > 0.0]
+    hubs = run.hub_items(mbs, ii, chain, root, lambda j: _node_pose(state, j, 0))
+    return out, hubs, masses
+
+
+def _node_pose(state: AncfState, link: int, k: int):
+    """Current (x, y, slope angle) of node k of a link and its rate (x', y', angle')."""
+    r = state.reference[link][k] + state.displacement[link][k]
+    v = state.velocity[link][k]
+    ang = math.atan2(r[3], r[2])
+    # d/dt atan2(s_y, s_x) = (s_x s_y' - s_y s_x') / |s|^2
+    om = (r[2] * v[3] - r[3] * v[2]) / (r[2] ** 2 + r[3] ** 2)
+    return (float(r[0]), float(r[1]), ang), (float(v[0]), float(v[1]), float(om))
 
 
 def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSettings,
@@ -344,6 +336,7 @@ def convert(system: run.ExudynSystem, record: run.RunRecord, step: run.StepSetti
                              for c, o in zip(inboard, outboard)])
     ke = sum(v[:, 0] for name, v in zip(energy_names, vals[1 + 2 * n:]) if name.startswith("ke"))
     pe = sum(v[:, 0] for name, v in zip(energy_names, vals[1 + 2 * n:]) if name.startswith("pe"))
+    pe = pe + run.spring_energy(system, record, len(t))
     signals = {"chord_angles": run.unwrap_relative(chord, chain, theta1) if len(t) else chord,
                "kinetic_energy": ke, "potential_energy": pe}
     joint = run.unwrap_relative(root, chain, theta1) if len(t) else root
@@ -397,6 +390,7 @@ def simulate(chain: Chain, *, elements: int = DEFAULT_ELEMENTS, ea_ratio: float 
         ``wall_s``, ``build_s``; a failed run keeps what it computed and says why in
         ``status``.
     """
+    run.check_locks_unbent(chain, amplitude)
     model = AncfModel(chain, elements=elements, ea_ratio=ea_ratio)
     step_settings = run.StepSettings.from_dt_out(duration=duration, step=step, rho_inf=rho_inf,
                                                  dt_out=dt_out, linear_solver=linear_solver)
@@ -414,15 +408,5 @@ def simulate(chain: Chain, *, elements: int = DEFAULT_ELEMENTS, ea_ratio: float 
         run.drive_coordinate(system.mbs, ii, root, 2, lambda t: math.cos(drive(t)[0]) - ref[0])
         run.drive_coordinate(system.mbs, ii, root, 3, lambda t: math.sin(drive(t)[0]) - ref[1])
         system.mbs.Assemble()
-    if torques:
-        springs = system.layout["springs"]
-        items = [(springs[j], p) for j, p in torques.items()]
-
-        def pre_step(mbs, t):
-            # the connector's torque acts against the relative rotation: an actuation
-            # torque tau on the outboard link is -tau there
-            for obj, prof in items:
-                mbs.SetObjectParameter(obj, "torque", -float(prof(t)[0]))
-
-        system.layout["pre_step"] = pre_step
+    run.torque_inputs(system, torques)
     return run.run_and_convert(system, step_settings, convert, state)
