@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexchain.sim.modes import LinkModes, link_bases
+from flexchain.sim.modes import LinkModes, gauss_legendre, link_bases, quadrature_points
 from flexchain.truth.chain import Chain
 
 #: Powers of the static shapes appended to an enriched link's modes.
@@ -24,38 +24,72 @@ POWERS = (2, 3)
 
 @dataclass(frozen=True)
 class EnrichedModes(LinkModes):
-    """A family's N modes followed by the static shapes ``L (x/L)^p``, p in :data:`POWERS`.
+    """A family's N modes followed by the static shapes ``L (x/L)^p``, p in :data:`POWERS`,
+    orthonormalized against the family.
 
-    ``omega`` holds the family's frequencies and then each static shape's Rayleigh quotient
-    (the modal damping and the step size read it); ``lam`` stays the family's.
+    Each appended column is ``[x, phi_1..phi_N, L (x/L)^p...] @ mix[:, q]``: what the static
+    shape adds to the span of the rigid rotation and the family, orthonormal to both (and to
+    the other appended column) in the family's mass product (:func:`enriched`).
+
+    ``omega`` holds the family's frequencies and then each appended shape's Rayleigh quotient
+    (the modal damping reads it); ``lam`` stays the family's.
+
+    Attributes
+    ----------
+    mix : ndarray (1 + N + P, P)
+        Coefficients of the appended shapes on the rigid rotation ``x``, the family's modes
+        and the raw static shapes (P = len(POWERS)).
     """
+
+    mix: np.ndarray = None
 
     @property
     def n_modes(self) -> int:
         return int(self.lam.size) + len(POWERS)
 
-    def eval(self, x, derivative: int = 0) -> np.ndarray:
+    def raw(self, x, derivative: int = 0) -> np.ndarray:
+        """``[x, phi_1..phi_N, L (x/L)^p...]`` (or a derivative) at ``x``: (len(x), 1 + N + P)."""
         base = super().eval(x, derivative)
         L = self.link.length
         s = np.clip(np.atleast_1d(np.asarray(x, dtype=float)) / L, 0.0, 1.0)
+        rigid = (s * L if derivative == 0 else np.full_like(s, 1.0 if derivative == 1 else 0.0))
         cols = [math.perm(p, derivative) * s ** (p - derivative) * L ** (1 - derivative)
                 if derivative <= p else np.zeros_like(s) for p in POWERS]
-        return np.column_stack([base, *cols])
+        return np.column_stack([rigid, base, *cols])
 
-
-def _rayleigh(link, p: int) -> float:
-    """sqrt(int EI w''^2 / int rho w^2) of ``w = L (x/L)^p``."""
-    num = link.EI * (p * (p - 1)) ** 2 / (2 * p - 3) / link.length
-    den = link.rho * link.length ** 3 / (2 * p + 1)
-    return math.sqrt(num / den)
+    def eval(self, x, derivative: int = 0) -> np.ndarray:
+        raw = self.raw(x, derivative)
+        return np.column_stack([raw[:, 1:1 + self.lam.size], raw @ self.mix])
 
 
 def enriched(modes: LinkModes) -> EnrichedModes:
-    """``modes`` with the static shapes appended."""
-    extra = [_rayleigh(modes.link, p) for p in POWERS]
-    return EnrichedModes(family=modes.family, link=modes.link, tip_mass=modes.tip_mass,
-                         lam=modes.lam, omega=np.concatenate([modes.omega, extra]),
-                         coef=modes.coef)
+    """``modes`` with the static shapes appended.
+
+    The raw shapes ``x^2/L, x^3/L^2`` lie within ~3e-4 (mass norm) of the span of the rigid
+    rotation and a handful of smooth modes: appended as they are, the chain's mass matrix is
+    nearly singular (cond 6e7 for 2 links at 5 modes) and a Newton iteration in those
+    coordinates sees huge, nearly cancelling rates of the joint angles and the static shapes,
+    whose centrifugal terms stall it.  So each appended shape is what it adds to the span,
+    orthonormal to the rigid rotation, the modes and the other appended shape in the
+    family's own product ``int rho f g + tip_mass f(L) g(L)`` (a Householder QR at Gauss
+    points): the same span, so the same frequencies, in well-conditioned coordinates.
+    """
+    P, N = len(POWERS), modes.n_modes
+    link = modes.link
+    x, w = gauss_legendre(link.length, quadrature_points(modes.lam[-1]) + 8)
+    probe = EnrichedModes(family=modes.family, link=link, tip_mass=modes.tip_mass,
+                          lam=modes.lam, omega=modes.omega, coef=modes.coef,
+                          mix=np.zeros((1 + N + P, P)))
+    rows = probe.raw(x) * np.sqrt(link.rho * w)[:, None]
+    tip = probe.raw(np.array([link.length])) * math.sqrt(modes.tip_mass)
+    R = np.linalg.qr(np.vstack([rows, tip]), mode="r")
+    Rinv = np.linalg.solve(R, np.eye(R.shape[0]))
+    mix = Rinv[:, -P:] * np.sign(np.diag(R)[-P:])  # + sign on the raw shape
+    d2 = probe.raw(x, 2) @ mix
+    stiff = np.sqrt(np.einsum("gq,g->q", d2 ** 2, link.EI * w))  # unit mass: sqrt(Rayleigh)
+    return EnrichedModes(family=modes.family, link=link, tip_mass=modes.tip_mass,
+                         lam=modes.lam, omega=np.concatenate([modes.omega, stiff]),
+                         coef=modes.coef, mix=mix)
 
 
 def moment_joints(chain: Chain) -> np.ndarray:
