@@ -32,20 +32,40 @@ def refuse_spin_in_run(options) -> None:
                           "linearize is about; a run starts from --rates instead")
 
 
-def straight(chain: Chain) -> Chain:
+def straight(chain: Chain, joints: bool = False) -> Chain:
     """The pinned-free chain the models build for a spinning ``chain``: every reference angle
     0 (the relative equilibrium), the base as a plain pin (a clamped base is imposed by the
     linearization, not by the chain).
 
-    Joint springs, inertias and masses, and a hub inertia or finite hub spring, are refused:
-    the models do not carry them yet (the spinning truth does).
+    Parameters
+    ----------
+    chain : Chain
+    joints : bool
+        Keep the joint springs, inertias and masses and a hub spring or inertia (a model that
+        carries them, such as amm).  An elastic joint at a reference angle != 0 is then
+        refused, as the spinning truth refuses it (its spring would be loaded, the
+        equilibrium not straight), and so is a locked inner joint; a locked hub is the
+        clamped base and is dropped.  Without ``joints`` all joint data is refused, and a
+        hub other than a free or locked one.
     """
     hub = chain.hub
+    if joints:
+        for j, (jt, th) in enumerate(zip(chain.joints, chain.theta)):
+            if jt.locked:
+                raise OptionError("joint", f"joint {j + 1} is locked (k = inf): the models "
+                                           f"linearized about a spin take finite springs")
+            if jt.k > 0.0 and th != 0.0:
+                raise OptionError("joint", f"joint {j + 1} is elastic (k = {jt.k:g}) at "
+                                           f"theta_{j + 2} = {th:g} rad != 0; spinning, its "
+                                           f"spring would be loaded and the equilibrium not "
+                                           f"straight (use theta = 0)")
+        return replace(chain, inboard="pinned", theta=(0.0,) * (chain.n - 1),
+                       hub=None if hub.locked else hub)
     if not all(j.is_default for j in chain.joints):
-        raise OptionError("joint", "the models linearized about a spin take moment-free inner "
+        raise OptionError("joint", "this model linearized about a spin takes moment-free inner "
                                    "pins only (k = J = m = 0); the spinning truth takes joints")
     if not hub.is_default and not (hub.locked and hub.J == 0.0):
-        raise OptionError("hub", "the models linearized about a spin take a free or locked "
+        raise OptionError("hub", "this model linearized about a spin takes a free or locked "
                                  "(k=inf, J=0) base only")
     return replace(chain, inboard="pinned", theta=(0.0,) * (chain.n - 1), joints=None, hub=None)
 

@@ -233,13 +233,11 @@ def test_ancf_spin_mixed_chain_with_tip_mass():
 
 def test_spin_models_refuse_what_they_do_not_carry():
     from flexchain.truth.chain import Hub, Joint
-    c = Chain.uniform(2, theta=[0.0], joint=Joint(k=2.0))
+    # amm carries joints (tests/test_amm_spin_joints.py), but not a loaded spring
+    c = Chain.uniform(2, theta=[0.3], joint=Joint(k=2.0))
     with pytest.raises(OptionError) as e:
         linearize_spin(c, 1.0, "mass-augmented", 4)
     assert e.value.option == "joint"
-    with pytest.raises(OptionError) as e:
-        linearize_spin(Chain.uniform(1, hub=Hub(J=0.1)), 1.0, "pinned-free", 4)
-    assert e.value.option == "hub"
     with pytest.raises(OptionError) as e:
         linearize_spin(Chain.uniform(1, "pinned-pinned"), 1.0, "pinned-free", 4)
     assert e.value.option == "ends"

@@ -94,7 +94,9 @@ def linearize_spin(chain: Chain, spin_rate: float, basis="clamped-free", n_modes
     ----------
     chain : Chain
         Pinned-free (the amm's chain); its reference angles are not used (the relative
-        equilibrium is straight).
+        equilibrium is straight).  Joint springs (at theta = 0), joint masses, hub inertias
+        and a hub spring (to the turning frame) are the model's (:func:`straight` with
+        ``joints=True``).
     spin_rate : float
         W >= 0 (rad/s) about the base.
     basis, n_modes
@@ -118,7 +120,9 @@ def linearize_spin(chain: Chain, spin_rate: float, basis="clamped-free", n_modes
     W = check_spin_rate(spin_rate)
     base = base_of(chain, base)
     t0 = time.perf_counter()
-    model = AMMModel(straight(chain), basis, n_modes, stiffening=stiffening)
+    sc = straight(chain, joints=True)
+    # the model's own bases (sim.amm.joints.chain_bases: enriched next to springs and hubs)
+    model = AMMModel(sc, basis, n_modes, stiffening=stiffening)
     if base == "clamped" and model.link_modes[0].family != "clamped-free":
         raise OptionError("basis", f"link 1 must be clamped-free for a clamped base (its "
                                    f"frame is then the root tangent), got "
@@ -129,7 +133,9 @@ def linearize_spin(chain: Chain, spin_rate: float, basis="clamped-free", n_modes
         M, G, K = (X[np.ix_(keep, keep)] for X in (M, G, K))
     t1 = time.perf_counter()
     freqs, zero, unstable = gyroscopic_frequencies(M, G, K)
-    expected = (1 if base == "pinned" else 0) + (chain.n - 1 if W == 0.0 else 0)
+    # zero modes: a free base pin's rotation; at rest also every inner pin without a spring
+    free_base = base == "pinned" and sc.hub.k == 0.0
+    expected = int(free_base) + (sum(j.k == 0.0 for j in sc.joints) if W == 0.0 else 0)
     status = "ok"
     if unstable:
         status = (f"unstable: {unstable} eigenvalue(s) with a positive real part; the steady "
