@@ -39,13 +39,14 @@ def test_servo_sweep_median_error_per_mode_within_half_a_percent(model, n):
     assert np.allclose(res.history.joint_angles[-1, 1:], ends, atol=2e-3)
     assert abs(res.history.joint_angles[-1, 0]) <= 2e-3
     med = res.median_error()
-    # amm, 3 links: modes 1-2 sit low in the time domain (5.9e-3, 3.1e-3 measured in this
-    # sweep, 3.9e-3 in the benchmark's longer one; its linearization is within 1e-5): a miss
-    # of the issue's 0.5 % that docs/notes/servo.md reports, asserted at what it is
-    tol = 8e-3 if (model, n) == ("amm", 3) else servo_sweep.TOLERANCE
+    # measured medians per mode: amm 2 links 1.8e-4, 4.4e-4, 1.0e-4, 1.4e-3; amm 3 links
+    # 2.4e-4, 1.9e-4, 1.7e-4, 7.8e-5 (5.9e-3 on mode 1 and mode 3 matched in 4 of 7 windows
+    # before the enriched shapes were orthonormalized: docs/notes/amjoints.md)
+    tol = {("amm", 3): 2e-3}.get((model, n), servo_sweep.TOLERANCE)
     assert np.all(np.isfinite(med)) and np.all(med <= tol)
-    # amm, 3 links: mode 3 matched in 4 of 7 windows (measured)
-    assert np.all(np.isfinite(res.sweep.relative_error).sum(axis=0) >= len(res.sweep.t_mid) / 2)
+    # every mode matched in every window for amm; ancf in at least half of them
+    matched = np.isfinite(res.sweep.relative_error).sum(axis=0)
+    assert np.all(matched >= (len(res.sweep.t_mid) if model == "amm" else len(res.sweep.t_mid) / 2))
     # the truth is the servoed chain's: every joint a spring kp
     assert res.chain.hub.k == KP and all(j.k == KP for j in res.chain.joints)
 
@@ -79,9 +80,12 @@ def test_bad_servo_and_input_flags_exit_2_naming_the_flag(capsys, argv, flag):
 def test_simulate_torque_flag_drives_the_joint(capsys):
     """A torque on joint 2 of a servoed chain settles near theta_2 = tau / k = 0.01 (damped;
     the hub gives a little, so the tip rises by 2 theta_1 + theta_2 ~ 0.0095)."""
+    # generalized-alpha: the joint damping on the enriched shapes' slopes has real
+    # eigenvalues down to -8.6e6 1/s, which hold DOP853 to steps of 7.5e-7 s (268k steps, minutes)
     argv = ["simulate", "--theta-deg", "0", "--joint", "k=2000", "--hub", "k=2000",
             "--link", "L=1,rho=1,EI=100", "--joint-damping", "50", "--duration", "0.2",
-            "--amplitude", "1e-9", "--torque", "2:constant:value=20", "--json"]
+            "--amplitude", "1e-9", "--torque", "2:constant:value=20", "--integrator",
+            "generalized-alpha", "--step", "1e-4", "--json"]
     assert main(argv) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "ok"

@@ -124,11 +124,12 @@ class AssumedModes(Model):
         return ls.__class__(**{**ls.__dict__, "settings": {**self.settings(), **ls.settings}})
 
     def max_frequency(self) -> float:
-        """Largest family frequency of the modes (rad/s): the top of what a run rings at."""
+        """The top of what a run rings at (rad/s): :func:`flexchain.sim.amm.linear.max_frequency`
+        (the family's largest frequency; with joint springs or hubs, the linearized model's)."""
         from flexchain.sim.amm.joints import chain_bases
-        import numpy as np
-        return float(max(np.max(m.omega) for m in chain_bases(self.chain, self.options.basis,
-                                                              self.options.modes)))
+        from flexchain.sim.amm.linear import max_frequency
+        return max_frequency(self.chain, chain_bases(self.chain, self.options.basis,
+                                                     self.options.modes))
 
     def default_dt_out(self, run: RunSpec, method: str, step: float | None) -> float:
         """Every step of generalized-alpha (it rings only below pi/h); otherwise a quarter of

@@ -47,7 +47,7 @@ import numpy as np
 from scipy.linalg import eigh
 
 from flexchain.sim.modal import LinearSystem, ModalResult, split_rigid
-from flexchain.sim.amm.joints import chain_bases
+from flexchain.sim.amm.joints import EnrichedModes, chain_bases
 from flexchain.sim.modes import (ModalIntegrals, coordinate_offsets, joint_shapes,
                                  modal_integrals)
 from flexchain.truth.chain import Chain
@@ -216,6 +216,25 @@ def tip_map(chain: Chain, integrals) -> np.ndarray:
         C[:, off[:k + 1]] += (lk.length * normal[:, k])[:, None]
         C[:, off[k] + 1:off[k + 1]] += np.outer(normal[:, k], I.tip)
     return C
+
+
+def max_frequency(chain: Chain, bases) -> float:
+    """The highest frequency (rad/s) a model on ``bases`` (one LinkModes per link) rings at.
+
+    For the plain families, the largest family frequency (within a few percent of the
+    chain's highest Ritz frequency: 272 vs 275 rad/s for 2 unit links at 5 modes).  An
+    enriched basis (:mod:`flexchain.sim.amm.joints`) has no such bound: its stiffest Ritz mode
+    lies far above its family's and its static shapes' own frequencies (21887 rad/s against
+    8964 for 2 links with EI = 100 at 5 modes), so it is the highest frequency of the
+    linearized model at the chain's reference angles, ``sqrt(max eig(K, M))``.
+    """
+    top = float(max(np.max(b.omega) for b in bases))
+    if not any(isinstance(b, EnrichedModes) for b in bases):
+        return top
+    integrals = tuple(modal_integrals(b) for b in bases)
+    w2 = eigh(stiffness_matrix(chain, integrals), mass_matrix(chain, integrals),
+              eigvals_only=True)
+    return max(top, float(np.sqrt(w2[-1])))
 
 
 def linear_system(chain: Chain, basis="mass-augmented", n_modes=5) -> LinearSystem:

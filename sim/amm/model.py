@@ -431,5 +431,7 @@ class AMMModel:
                 "modal_damping": self.modal_damping, "backend": self.backend}
 
     def max_frequency(self) -> float:
-        """Largest family frequency among the links' modes (rad/s)."""
-        return float(max(np.max(m.omega) for m in self.link_modes))
+        """The highest frequency the model rings at (rad/s):
+        :func:`flexchain.sim.amm.linear.max_frequency` of its bases."""
+        from flexchain.sim.amm.linear import max_frequency
+        return max_frequency(self.chain, self.link_modes)
