@@ -6,7 +6,9 @@ family of :mod:`flexchain.sim.modes` has ``w''(L) = 0`` at its free tip (and pin
 frequencies converge only like 1/N (measured: 1.1 % at 16 modes for k = 3 EI/L between two
 unit links).  Appending ``x^2 / L`` and ``x^3 / L^2`` (``w = w' = 0`` at the joint, so they
 are admissible in every family's frame) makes the end moments ``w''(0)`` and ``w''(L)`` free,
-and the convergence algebraic of high order again (``docs/notes/servo.md``).
+and the convergence algebraic of high order again (``docs/notes/servo.md``).  They are
+appended orthonormalized against the rigid rotation and the family (:func:`enriched`), which
+keeps the chain's mass matrix well conditioned.
 """
 from __future__ import annotations
 
@@ -65,12 +67,11 @@ class EnrichedModes(LinkModes):
 def enriched(modes: LinkModes) -> EnrichedModes:
     """``modes`` with the static shapes appended.
 
-    The raw shapes ``x^2/L, x^3/L^2`` lie within ~3e-4 (mass norm) of the span of the rigid
-    rotation and a handful of smooth modes: appended as they are, the chain's mass matrix is
-    nearly singular (cond 6e7 for 2 links at 5 modes) and a Newton iteration in those
-    coordinates sees huge, nearly cancelling rates of the joint angles and the static shapes,
-    whose centrifugal terms stall it.  So each appended shape is what it adds to the span,
-    orthonormal to the rigid rotation, the modes and the other appended shape in the
+    The raw shapes ``x^2/L, x^3/L^2`` lie close to the span of the rigid rotation and a few
+    smooth modes: appended as they are, the chain's mass matrix is nearly singular and
+    implicit integrators see huge, nearly cancelling coordinate rates whose centrifugal terms
+    stall Newton (docs/notes/amjoints.md).  So each appended shape is what it adds to the
+    span, orthonormal to the rigid rotation, the modes and the other appended shape in the
     family's own product ``int rho f g + tip_mass f(L) g(L)`` (a Householder QR at Gauss
     points): the same span, so the same frequencies, in well-conditioned coordinates.
     """
