@@ -81,8 +81,11 @@ def enriched(modes: LinkModes) -> EnrichedModes:
     probe = EnrichedModes(family=modes.family, link=link, tip_mass=modes.tip_mass,
                           lam=modes.lam, omega=modes.omega, coef=modes.coef,
                           mix=np.zeros((1 + N + P, P)))
-    rows = probe.raw(x) * np.sqrt(link.rho * w)[:, None]
-    tip = probe.raw(np.array([link.length])) * math.sqrt(modes.tip_mass)
+    # joint-relative, as the chain sees them (sim.modes.joint_shapes: free-free modes move
+    # their root)
+    root = probe.raw(np.zeros(1))
+    rows = (probe.raw(x) - root) * np.sqrt(link.rho * w)[:, None]
+    tip = (probe.raw(np.array([link.length])) - root) * math.sqrt(modes.tip_mass)
     R = np.linalg.qr(np.vstack([rows, tip]), mode="r")
     Rinv = np.linalg.solve(R, np.eye(R.shape[0]))
     mix = Rinv[:, -P:] * np.sign(np.diag(R)[-P:])  # + sign on the raw shape
