@@ -37,11 +37,19 @@ RUN = dict(modes=5, duration=2.0, integrator="generalized-alpha", step=H, dt_out
 DURATION = {"all-angled": 4.0}
 
 
-def test_the_enriched_mass_matrix_is_well_conditioned():
-    """The appended shapes are orthonormal to the rigid rotation and the family: measured
-    cond 633 for the defect's chain (6e7 with the raw x^2/L, x^3/L^2)."""
-    m = AMMModel(CHAINS["joint-spring"], "mass-augmented", 5)
-    assert np.linalg.cond(m.mass_matrix(np.zeros(m.nq))) <= 6e3
+@pytest.mark.parametrize("family", ["mass-augmented", "pinned-free", "clamped-free",
+                                    "free-free"])
+def test_the_enriched_mass_matrix_is_as_well_conditioned_as_the_family(family):
+    """The appended shapes are orthonormal to the rigid rotation and the family: cond(M) of
+    the defect's chain within 5.2x of the same chain without the spring (633 vs 275 for
+    mass-augmented; with the raw x^2/L, x^3/L^2 it was 5.9e7, and 5.2e11 for clamped-free)."""
+    plain = AMMModel(Chain.uniform(2, theta=0.0, EI=100.0), family, 5)
+    m = AMMModel(CHAINS["joint-spring"], family, 5)
+    assert m.nq == plain.nq + 4
+
+    def cond(mod):
+        return np.linalg.cond(mod.mass_matrix(np.zeros(mod.nq)))
+    assert cond(m) <= 10.0 * cond(plain)
 
 
 @pytest.mark.parametrize("name,loop", [(n, lp) for n in CHAINS
