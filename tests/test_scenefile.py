@@ -130,9 +130,10 @@ def test_loader_builds_the_subcommands_argv():
     for cls in MODELS.values():
         if cls.methods:
             assert set(option_fields(cls.Options)) <= {k for s, k in flags if s == "model"}
-    assert {"duration", "integrator", "step", "rtol", "atol", "dt_out", "rates", "amplitude",
-            "theta1_deg"} <= {k for s, k in flags if s == "options"}
-    assert len(option_fields(RunSpec)) == 8
+    # every run field is a scene key (``method`` is the CLI's --integrator)
+    run_keys = {"integrator" if k == "method" else k for k in option_fields(RunSpec)}
+    assert run_keys | {"rates", "amplitude", "theta1_deg"} <= {k for s, k in flags if s == "options"}
+    assert {"stages", "newton", "max_wall_s"} <= run_keys
 
 
 def test_negative_and_several_angles_reach_the_parser(tmp_path):
