@@ -24,7 +24,8 @@ import time
 import numpy as np
 
 from flexchain.sim.amm.kernel import njit_cached, damping_power, mass_force
-from flexchain.sim.amm.linalg import announce_compile, lu_solve
+from flexchain.sim.amm.linalg import (LAPACK_INT, announce_compile, blas_mv, lapack_solve,
+                                      lu_factor, lu_solve_factored)
 from flexchain.sim.integrators.base import (IntegrationResult, NonFiniteError, interrupted_message,
                                             non_finite_message, stopped, wall_limit_message)
 from flexchain.sim.progress import TimeBar
@@ -51,46 +52,110 @@ NEWTON = ("reference", "modified")
 INPLACE_MAX = 24
 
 
-@njit_cached
-def _residual(q, qd, x, K, D, damped, kargs):
-    """``(M(q) x - f(q, q'), M(q))`` with the elastic and damping forces of the model.
+def newton_work(n):
+    """Work arrays of the compiled Newton loops for ``n`` unknowns, allocated once a run:
+    ``(r, r0, Qe, v, A, F, ipiv, piv, ab)`` -- residual, base residual, internal forces, a
+    scratch vector, an (n, n) scratch matrix, LAPACK's column-major copy (n * n) and pivots,
+    the in-place LU's pivots and BLAS's ``(alpha, beta) = (1, 0)``."""
+    return (np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty((n, n)),
+            np.empty(n * n), np.empty(n, LAPACK_INT), np.empty(n, np.int64),
+            np.array([1.0, 0.0]))
 
-    The products are the reference's (``K @ q``, ``D @ q'``, ``M @ x`` through BLAS, as
-    :meth:`AMMModel.internal_forces` and the problem's residual compute them): a Newton
-    test that falls within round-off of its threshold then falls the same way in both
-    loops, so their iteration counts stay equal.
+
+@njit_cached
+def _all_finite(a):
+    """Every entry of the array ``a`` (any shape) finite."""
+    for v in a.flat:
+        if not np.isfinite(v):
+            return False
+    return True
+
+
+@njit_cached
+def _residual(q, qd, x, K, D, damped, kargs, blas, w):
+    """``r = M(q) x - f(q, q')`` into ``w``'s residual with the elastic and damping forces of
+    the model; returns ``M(q)``.
+
+    ``blas``: the products ``K @ q``, ``D @ q'``, ``M @ x`` through BLAS, as the reference
+    (:meth:`AMMModel.internal_forces`, the problem's residual) computes them, so that a Newton
+    test that falls within round-off of its threshold falls the same way in both loops and
+    their iteration counts stay equal; otherwise by loops (other round-off, less overhead).
     """
-    Qe = -(K @ q)
-    if damped:
-        Qe -= D @ qd
+    r, _, Qe, _, _, _, _, _, ab = w
+    n = q.size
+    if blas:
+        blas_mv(K, q, Qe, ab)
+        for i in range(n):
+            Qe[i] = -Qe[i]
+        if damped:
+            blas_mv(D, qd, r, ab)
+            for i in range(n):
+                Qe[i] -= r[i]
+    else:
+        for i in range(n):
+            s = 0.0
+            for c in range(n):
+                s += K[i, c] * q[c]
+            Qe[i] = -s
+            if damped:
+                s = 0.0
+                for c in range(n):
+                    s += D[i, c] * qd[c]
+                Qe[i] -= s
     M, f = mass_force(q, qd, Qe, *kargs)
-    return M @ x - f, M
+    if blas:
+        blas_mv(M, x, r, ab)
+        for i in range(n):
+            r[i] -= f[i]
+    else:
+        for i in range(n):
+            s = 0.0
+            for c in range(n):
+                s += M[i, c] * x[c]
+            r[i] = s - f[i]
+    return M
 
 
 @njit_cached
-def residual_jacobians(q, qd, x, K, D, damped, kargs):
-    """``(dr/dq, dr/dq')`` of the residual by the reference's one-sided differences."""
-    r0, _ = _residual(q, qd, x, K, D, damped, kargs)
+def residual_jacobians(q, qd, x, K, D, damped, kargs, blas, w, jq, jqd):
+    """``dr/dq, dr/dq'`` into ``jq, jqd`` by the reference's one-sided differences; returns
+    ``M(q)``."""
+    r, r0, _, v, _, _, _, _, _ = w
     n = q.size
-    jq = np.empty((n, n))
-    jqd = np.empty((n, n))
+    M = _residual(q, qd, x, K, D, damped, kargs, blas, w)
+    for i in range(n):
+        r0[i] = r[i]
     for j in range(n):
         d = _SQRT_EPS * max(1.0, abs(q[j]))
-        qp = q.copy()
-        qp[j] += d
-        jq[:, j] = (_residual(qp, qd, x, K, D, damped, kargs)[0] - r0) / d
+        for i in range(n):
+            v[i] = q[i]
+        v[j] += d
+        _residual(v, qd, x, K, D, damped, kargs, blas, w)
+        for i in range(n):
+            jq[i, j] = (r[i] - r0[i]) / d
         d = _SQRT_EPS * max(1.0, abs(qd[j]))
-        qdp = qd.copy()
-        qdp[j] += d
-        jqd[:, j] = (_residual(q, qdp, x, K, D, damped, kargs)[0] - r0) / d
-    return jq, jqd
+        for i in range(n):
+            v[i] = qd[i]
+        v[j] += d
+        _residual(q, v, x, K, D, damped, kargs, blas, w)
+        for i in range(n):
+            jqd[i, j] = (r[i] - r0[i]) / d
+    return M
 
 
 @njit_cached
-def _iteration_matrix(q, qd, x, bp, gp, K, D, damped, kargs):
-    """``beta' dr/dq + gamma' dr/dq'`` by the reference's one-sided differences."""
-    jq, jqd = residual_jacobians(q, qd, x, K, D, damped, kargs)
-    return bp * jq + gp * jqd
+def _iteration_matrix(J, bq, bqd, x, bp, gp, K, D, damped, kargs, blas, w, q1, qd1):
+    """``J <- beta' dr/dq + gamma' dr/dq'`` at ``(bq + beta' x, bqd + gamma' x, x)`` by the
+    reference's one-sided differences; False if it is not finite."""
+    for i in range(x.size):
+        q1[i] = bq[i] + bp * x[i]
+        qd1[i] = bqd[i] + gp * x[i]
+    A = w[4]
+    residual_jacobians(q1, qd1, x, K, D, damped, kargs, blas, w, A, J)
+    for i in range(x.size):
+        for j in range(x.size):
+            J[i, j] = bp * A[i, j] + gp * J[i, j]
+    return _all_finite(J)
 
 
 @njit_cached
@@ -115,66 +180,52 @@ def newton_test(nd, prev, scale, tol, ist, fst):
 
 
 @njit_cached
-def _newton(bq, bqd, x, J, bp, gp, tol, max_newton, ist, fst, K, D, damped, kargs, inplace):
-    """Newton from ``x`` with ``M(q) + J``, M fresh at every iteration; returns (x, status,
-    iterations, largest contraction).  Failure details go to fst.  ``inplace`` solves with
-    :func:`lu_solve` instead of LAPACK (the same elimination, other round-off)."""
+def _newton(bq, bqd, x, J, bp, gp, tol, max_newton, ist, fst, K, D, damped, kargs, blas,
+            lapack, w, q1, qd1):
+    """Newton on ``x`` (in place) with ``M(q) + J``, M fresh at every iteration; returns
+    (status, iterations).  Failure details go to ``fst``.  ``blas``: the products as the
+    reference's (see :func:`_residual`); ``lapack``: solves by LAPACK as the reference's
+    ``np.linalg.solve`` (else :mod:`sim.amm.linalg`'s in-place LU: the same elimination,
+    other round-off)."""
+    r = w[0]
+    piv = w[7]
+    n = x.size
     prev = -1.0  # no previous correction yet
     nd = 0.0
     scale = 0.0
-    theta_max = 0.0
     for it in range(1, max_newton + 1):
-        q1 = bq + bp * x
-        qd1 = bqd + gp * x
-        r, M = _residual(q1, qd1, x, K, D, damped, kargs)
-        if not np.isfinite(np.sum(r)):
-            return x, BAD_RESIDUAL, it, theta_max
+        for i in range(n):
+            q1[i] = bq[i] + bp * x[i]
+            qd1[i] = bqd[i] + gp * x[i]
+        M = _residual(q1, qd1, x, K, D, damped, kargs, blas, w)
+        if not _all_finite(r):
+            return BAD_RESIDUAL, it
         ist[I_NFEV] += 1
-        if inplace:
-            M += J
-            if not lu_solve(M, r):
-                return x, SINGULAR, it, theta_max
-            dx = r
+        if lapack:
+            if not lapack_solve(M, J, r, w[5], w[6]):
+                return SINGULAR, it
         else:
-            try:
-                dx = np.linalg.solve(M + J, r)
-            except Exception:  # noqa: BLE001 - numba raises LinAlgError for a singular matrix
-                return x, SINGULAR, it, theta_max
-        x = x - dx
+            for i in range(n):
+                for c in range(n):
+                    M[i, c] += J[i, c]
+            if not lu_factor(M, piv):
+                return SINGULAR, it
+            lu_solve_factored(M, piv, r)
+        nd = 0.0
+        xmax = 0.0
+        for i in range(n):
+            x[i] = x[i] - r[i]
+            nd = max(nd, abs(r[i]))
+            xmax = max(xmax, abs(x[i]))
         ist[I_NEWTON] += 1
-        nd = np.max(np.abs(dx))
         # relative to the current acceleration, floored by a fraction of the run's largest
-        scale = max(np.max(np.abs(x)), 1e-3 * fst[F_SCALE])
-        if prev > 0.0:
-            theta_max = max(theta_max, nd / prev)
+        scale = max(xmax, 1e-3 * fst[F_SCALE])
         code = newton_test(nd, prev, scale, tol, ist, fst)
         if code != CONTINUE:
-            return x, code, it, theta_max
+            return code, it
         prev = nd
     fst[F_FAIL_ND], fst[F_FAIL_SCALE] = nd, scale
-    return x, NOT_CONVERGED, max_newton, theta_max
-
-
-@njit_cached
-def _modified_newton(bq, bqd, x0, bp, gp, tol, max_newton, ist, fst, K, D, damped, kargs,
-                     J0, J):
-    """One step's Newton of ``newton="modified"``: ``M(q) + J0`` (M fresh at every
-    iteration, ``J0`` the constant elastic and damping part), then, if that fails, once more
-    with a fresh finite-difference ``J``.  Small systems solve in place, larger ones through
-    LAPACK (:data:`INPLACE_MAX`).  Returns (x, status, iterations)."""
-    inplace = x0.size <= INPLACE_MAX
-    x, status, last, _ = _newton(bq, bqd, x0.copy(), J0, bp, gp, tol, max_newton, ist, fst,
-                                 K, D, damped, kargs, inplace)
-    if status == OK or status == BAD_RESIDUAL or status == SINGULAR:
-        return x, status, last
-    Jn = _iteration_matrix(bq + bp * x0, bqd + gp * x0, x0, bp, gp, K, D, damped, kargs)
-    ist[I_NJEV] += 1
-    if not np.isfinite(np.sum(Jn)):
-        return x, BAD_MATRIX, last
-    J[:, :] = Jn
-    x, status, last, _ = _newton(bq, bqd, x0.copy(), J, bp, gp, tol, max_newton, ist, fst,
-                                 K, D, damped, kargs, inplace)
-    return x, status, last
+    return NOT_CONVERGED, max_newton
 
 
 @njit_cached
@@ -183,57 +234,92 @@ def record_sample(k1, t1, q, qd, aux, ist, fst, out_idx, Qo, QDo, AUXo):
     (status BAD_STATE) for a non-finite state there."""
     n_out = ist[I_NOUT]
     if n_out < out_idx.size and out_idx[n_out] == k1:
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+        if not (_all_finite(q) and _all_finite(qd)):
             ist[I_STATUS] = BAD_STATE
             fst[F_FAIL_T] = t1
             return False
-        Qo[n_out] = q
-        QDo[n_out] = qd
-        AUXo[n_out] = aux
+        for i in range(q.size):
+            Qo[n_out, i] = q[i]
+            QDo[n_out, i] = qd[i]
+        for i in range(aux.size):
+            AUXo[n_out, i] = aux[i]
         ist[I_NOUT] = n_out + 1
     return True
 
 
 @njit_cached
-def advance(k_stop, q, qd, qdd, acc, aux, J, ist, fst, out_idx, Qo, QDo, AUXo,
-            t0, h, am, af, beta, gamma, bp, gp, c, tol, max_newton, K, D, damped, kargs,
-            modified, J0):
-    """Step from step ``ist[I_STEP]`` up to ``k_stop`` or the first failure.
+def _predict(q, qd, qdd, acc, h, am, af, beta, gamma, a_known, bq, bqd, x):
+    """The step's known parts ``a_known``, ``bq``, ``bqd`` (the reference's expressions,
+    element by element) and the Newton start ``x = q''``."""
+    c1 = h * h * (0.5 - beta)
+    c2 = h * h * beta
+    c3 = h * (1.0 - gamma)
+    c4 = h * gamma
+    for i in range(q.size):
+        ak = (af * qdd[i] - am * acc[i]) / (1.0 - am)
+        a_known[i] = ak
+        bq[i] = q[i] + h * qd[i] + c1 * acc[i] + c2 * ak
+        bqd[i] = qd[i] + c3 * acc[i] + c4 * ak
+        x[i] = qdd[i]
+
+
+@njit_cached
+def _accept(k1, t1, h, c, bp, gp, x, a_known, bq, bqd, q, qd, qdd, acc, aux, D, ist, fst,
+            out_idx, Qo, QDo, AUXo):
+    """The step's end state from the converged ``x``, the trapezoidal work of damping, the
+    sample; False if the sample is not finite."""
+    naux = aux.size
+    xmax = fst[F_SCALE]
+    for i in range(x.size):
+        qd[i] = bqd[i] + gp * x[i]   # q' first: the damping power needs the step's end rates
+    if naux:
+        g1 = damping_power(qd, D)
+        aux[naux - 1] = aux[naux - 1] + 0.5 * h * (fst[F_GDAMP] + g1)  # trapezoid
+        fst[F_GDAMP] = g1
+    for i in range(x.size):
+        acc[i] = a_known[i] + c * x[i]
+        q[i] = bq[i] + bp * x[i]
+        qdd[i] = x[i]
+        xmax = max(xmax, abs(x[i]))
+    fst[F_SCALE] = xmax
+    ist[I_STEP] = k1
+    return record_sample(k1, t1, q, qd, aux, ist, fst, out_idx, Qo, QDo, AUXo)
+
+
+@njit_cached
+def advance_reference(k_stop, q, qd, qdd, acc, aux, J, ist, fst, out_idx, Qo, QDo, AUXo,
+                      t0, h, am, af, beta, gamma, bp, gp, c, tol, max_newton, K, D, damped,
+                      kargs, w, s):
+    """Step from step ``ist[I_STEP]`` up to ``k_stop`` or the first failure, with the
+    reference loop's Newton (BLAS products, LAPACK solves, the finite-difference iteration
+    matrix ``J`` kept across steps and refreshed by the reference's rule).
 
     ``q, qd, qdd, acc`` (the method's ``a``), ``aux`` (work of torques, drives and damping;
-    empty without damping) and the iteration matrix ``J`` are updated in place; a step
-    whose index is ``out_idx[ist[I_NOUT]]`` writes a sample to ``Qo, QDo, AUXo``.
-    ``modified`` (see :data:`NEWTON`) runs :func:`_modified_newton` instead.
+    empty without damping) and ``J`` are updated in place; a step whose index is
+    ``out_idx[ist[I_NOUT]]`` writes a sample to ``Qo, QDo, AUXo``.  ``w`` is
+    :func:`newton_work`, ``s`` six more work vectors (a_known, bq, bqd, x, q1, qd1).
     """
-    naux = aux.size
+    a_known, bq, bqd, x, q1, qd1 = s
     while ist[I_STEP] < k_stop:
         k1 = ist[I_STEP] + 1
         t1 = t0 + k1 * h
-        a_known = (af * qdd - am * acc) / (1.0 - am)
-        bq = q + h * qd + h * h * (0.5 - beta) * acc + h * h * beta * a_known
-        bqd = qd + h * (1.0 - gamma) * acc + h * gamma * a_known
+        _predict(q, qd, qdd, acc, h, am, af, beta, gamma, a_known, bq, bqd, x)
         status = OK
         fresh = False
         last = 0
-        x = qdd.copy()
         for attempt in range(2):
             fresh = ist[I_HAS_J] == 0
-            x0 = qdd.copy()
-            if modified:
-                x, status, last = _modified_newton(bq, bqd, x0, bp, gp, tol, max_newton, ist,
-                                                   fst, K, D, damped, kargs, J0, J)
-                break
             if fresh:
-                Jn = _iteration_matrix(bq + bp * x0, bqd + gp * x0, x0, bp, gp, K, D, damped,
-                                       kargs)
-                if not np.isfinite(np.sum(Jn)):
+                if not _iteration_matrix(J, bq, bqd, qdd, bp, gp, K, D, damped, kargs, True, w,
+                                         q1, qd1):
                     status = BAD_MATRIX
                     break
-                J[:, :] = Jn
                 ist[I_HAS_J] = 1
                 ist[I_NJEV] += 1
-            x, status, last, _ = _newton(bq, bqd, x0, J, bp, gp, tol, max_newton, ist, fst,
-                                         K, D, damped, kargs, False)
+            for i in range(x.size):
+                x[i] = qdd[i]
+            status, last = _newton(bq, bqd, x, J, bp, gp, tol, max_newton, ist, fst, K, D,
+                                   damped, kargs, True, True, w, q1, qd1)
             if status == OK or status == BAD_RESIDUAL or status == SINGULAR or fresh:
                 break
             ist[I_HAS_J] = 0  # stale iteration matrix: refresh and try again
@@ -242,25 +328,48 @@ def advance(k_stop, q, qd, qdd, acc, aux, J, ist, fst, out_idx, Qo, QDo, AUXo,
             ist[I_FAIL_IT] = last
             fst[F_FAIL_T] = t1
             return
-        if modified:
-            pass  # _modified_newton keeps its own refresh rule
-        elif fresh:
+        if fresh:
             ist[I_FRESH_IT] = last
         elif last > ist[I_FRESH_IT]:
             ist[I_HAS_J] = 0  # more iterations than with a fresh matrix: refresh next step
-        q1 = bq + bp * x
-        qd1 = bqd + gp * x
-        if naux:
-            g1 = damping_power(qd1, D)
-            aux[naux - 1] = aux[naux - 1] + 0.5 * h * (fst[F_GDAMP] + g1)  # trapezoid
-            fst[F_GDAMP] = g1
-        acc[:] = a_known + c * x
-        q[:] = q1
-        qd[:] = qd1
-        qdd[:] = x
-        fst[F_SCALE] = max(fst[F_SCALE], np.max(np.abs(x)))
-        ist[I_STEP] = k1
-        if not record_sample(k1, t1, q, qd, aux, ist, fst, out_idx, Qo, QDo, AUXo):
+        if not _accept(k1, t1, h, c, bp, gp, x, a_known, bq, bqd, q, qd, qdd, acc, aux, D, ist,
+                       fst, out_idx, Qo, QDo, AUXo):
+            return
+
+
+@njit_cached
+def advance_modified(k_stop, q, qd, qdd, acc, aux, J, ist, fst, out_idx, Qo, QDo, AUXo,
+                     t0, h, am, af, beta, gamma, bp, gp, c, tol, max_newton, K, D, damped,
+                     kargs, w, s, J0):
+    """:func:`advance_reference` with ``newton="modified"``: each step iterates with
+    ``M(q) + J0`` (``J0 = beta' K + gamma' D``, products by loops, solves in place up to
+    :data:`INPLACE_MAX` unknowns, LAPACK above), and a step whose Newton fails retries once
+    with a fresh finite-difference ``J``."""
+    a_known, bq, bqd, x, q1, qd1 = s
+    lapack = x.size > INPLACE_MAX
+    while ist[I_STEP] < k_stop:
+        k1 = ist[I_STEP] + 1
+        t1 = t0 + k1 * h
+        _predict(q, qd, qdd, acc, h, am, af, beta, gamma, a_known, bq, bqd, x)
+        status, last = _newton(bq, bqd, x, J0, bp, gp, tol, max_newton, ist, fst, K, D,
+                               damped, kargs, False, lapack, w, q1, qd1)
+        if not (status == OK or status == BAD_RESIDUAL or status == SINGULAR):
+            ist[I_NJEV] += 1
+            if not _iteration_matrix(J, bq, bqd, qdd, bp, gp, K, D, damped, kargs, False, w,
+                                     q1, qd1):
+                status = BAD_MATRIX
+            else:
+                for i in range(x.size):
+                    x[i] = qdd[i]
+                status, last = _newton(bq, bqd, x, J, bp, gp, tol, max_newton, ist, fst, K,
+                                       D, damped, kargs, False, lapack, w, q1, qd1)
+        if status != OK:
+            ist[I_STATUS] = status
+            ist[I_FAIL_IT] = last
+            fst[F_FAIL_T] = t1
+            return
+        if not _accept(k1, t1, h, c, bp, gp, x, a_known, bq, bqd, q, qd, qdd, acc, aux, D, ist,
+                       fst, out_idx, Qo, QDo, AUXo):
             return
 
 
@@ -366,7 +475,9 @@ class CompiledGeneralizedAlpha(CompiledLoop, GeneralizedAlpha):
 
     def run(self) -> IntegrationResult:
         """Integrate to ``t_end`` or to the first failure; never raises for a failed run."""
-        announce_compile(advance, "generalized-alpha loop")
+        modified = self.newton == "modified"
+        loop = advance_modified if modified else advance_reference
+        announce_compile(loop, "generalized-alpha loop")
         wall0 = time.perf_counter()
         m, par = self.model, self.par
         t_out, idx, (Qo, QDo, AUXo), status = self._fixed_step_start()
@@ -383,15 +494,17 @@ class CompiledGeneralizedAlpha(CompiledLoop, GeneralizedAlpha):
             fst[F_SCALE] = self._scale
             fst[F_GDAMP] = self._g[-1] if na else 0.0
             J = np.zeros((nq, nq))
-            # the constant part of the iteration matrix: exact for the elastic and damping
-            # forces, without the state-dependent inertial terms
-            J0 = self._bp * m.K + self._gp * m.D
+            args = (self.t0, self.h, par["alpha_m"], par["alpha_f"], par["beta"], par["gamma"],
+                    self._bp, self._gp, self._c, self.newton_tol, self.max_newton, m.K, m.D,
+                    m.damped, m.kernel_args, newton_work(nq),
+                    tuple(np.empty(nq) for _ in range(6)))
+            if modified:
+                # the constant part of the iteration matrix: exact for the elastic and damping
+                # forces, without the state-dependent inertial terms
+                args += (self._bp * m.K + self._gp * m.D,)
 
             def step_to(k_stop):
-                advance(k_stop, q, qd, qdd, acc, aux, J, ist, fst, idx, Qo, QDo, AUXo, self.t0,
-                        self.h, par["alpha_m"], par["alpha_f"], par["beta"], par["gamma"],
-                        self._bp, self._gp, self._c, self.newton_tol, self.max_newton, m.K, m.D,
-                        m.damped, m.kernel_args, self.newton == "modified", J0)
+                loop(k_stop, q, qd, qdd, acc, aux, J, ist, fst, idx, Qo, QDo, AUXo, *args)
 
             status = self._fixed_step_chunks(step_to, ist, fst, wall0)
             nout = int(ist[I_NOUT])

@@ -18,14 +18,15 @@ chunks of steps.
 """
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
 from scipy.integrate import DOP853 as _ScipyDOP853  # its class attributes are the tableau
 
 from flexchain.sim.amm.alpha import CompiledLoop
-from flexchain.sim.amm.kernel import njit_cached, accel, damping_power, internal_forces
-from flexchain.sim.amm.linalg import announce_compile
+from flexchain.sim.amm.kernel import njit_cached, damping_power, mass_force
+from flexchain.sim.amm.linalg import announce_compile, solve_into
 from flexchain.sim.integrators.base import (IntegrationResult, interrupted_message, non_finite_message,
                                             stopped, wall_limit_message)
 from flexchain.sim.progress import TimeBar
@@ -60,67 +61,81 @@ CHUNK = 64
 TOO_SMALL_MESSAGE = "Required step size is less than spacing between numbers."
 
 
+def rhs_work(nq):
+    """Work vectors of :func:`_rhs`: ``(q, q', Qe)``."""
+    return (np.empty(nq), np.empty(nq), np.empty(nq))
+
+
 @njit_cached
-def _rhs(y, nq, K, D, damped, kargs, ist):
-    """``[q', q'', damping power]`` of ``y = [q, q', aux]``; ok False if q'' is not finite."""
-    q = y[:nq].copy()
-    qd = y[nq:2 * nq].copy()
+def _rhs(y, out, nq, K, D, damped, kargs, ist, rw):
+    """``out <- [q', q'', damping power]`` of ``y = [q, q', aux]``; False if q'' is not
+    finite.  The acceleration is :func:`sim.amm.kernel.accel`'s (the same assembly and
+    in-place solve, ``LinAlgError`` for a non-finite or singular mass matrix)."""
+    q, qd, Qe = rw
+    for i in range(nq):
+        q[i] = y[i]
+        qd[i] = y[nq + i]
+    for r in range(nq):
+        s = 0.0
+        for c in range(nq):
+            s -= K[r, c] * q[c]
+        if damped:
+            for c in range(nq):
+                s -= D[r, c] * qd[c]
+        Qe[r] = s
+    M, f = mass_force(q, qd, Qe, *kargs)
+    solve_into(M, f)
     ist[I_NFEV] += 1
-    qdd = accel(q, qd, internal_forces(q, qd, K, D, damped), *kargs)
-    out = np.zeros(y.size)
-    out[:nq] = qd
-    out[nq:2 * nq] = qdd
+    ok = True
+    for i in range(nq):
+        out[i] = qd[i]
+        out[nq + i] = f[i]
+        if not np.isfinite(f[i]):
+            ok = False
     if y.size > 2 * nq:
-        out[-1] = damping_power(qd, D)
-    return out, np.isfinite(np.sum(qdd))
+        out[y.size - 1] = damping_power(qd, D)
+    return ok
 
 
-@njit_cached
-def _norm(x):
-    """scipy's RMS norm."""
-    return np.sqrt(np.sum(x * x)) / np.sqrt(x.size)
+def initial_step(rhs, y0, f0, t0, t_bound, max_step, rtol, atol):
+    """scipy's ``select_initial_step`` for order 7 (Hairer, Norsett & Wanner II.4), with
+    ``rhs(y) -> f or None`` (None: not finite); NaN if its trial evaluation is not finite."""
+    def norm(x):
+        return np.linalg.norm(x) / x.size ** 0.5
 
-
-@njit_cached
-def initial_step(y0, f0, t0, t_bound, max_step, rtol, atol, nq, K, D, damped, kargs, ist, fst):
-    """scipy's ``select_initial_step`` for order 7 (Hairer, Norsett & Wanner II.4); NaN
-    (and the time in ``fst[F_FAIL_T]``) if its trial evaluation is not finite."""
     interval = abs(t_bound - t0)
     scale = atol + np.abs(y0) * rtol
-    d0 = _norm(y0 / scale)
-    d1 = _norm(f0 / scale)
+    d0 = norm(y0 / scale)
+    d1 = norm(f0 / scale)
     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
     h0 = min(h0, interval)
-    f1, ok = _rhs(y0 + h0 * f0, nq, K, D, damped, kargs, ist)
-    if not ok:
-        fst[F_FAIL_T] = t0 + h0
-        return np.nan
-    d2 = _norm((f1 - f0) / scale) / h0
+    f1 = rhs(y0 + h0 * f0)
+    if f1 is None:
+        return math.nan, t0 + h0
+    d2 = norm((f1 - f0) / scale) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
         h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-    return min(100.0 * h0, h1, interval, max_step)
+    return min(100.0 * h0, h1, interval, max_step), t0
 
 
 @njit_cached
-def _combine(Kst, a, s):
-    """``K[:s].T @ a[:s]``."""
-    out = np.zeros(Kst.shape[1])
-    for j in range(s):
-        if a[j] != 0.0:
-            out += a[j] * Kst[j]
-    return out
-
-
-@njit_cached
-def _stages(Kst, A, C, first, stop, y0, t, h, nq, K, D, damped, kargs, ist, fst):
-    """Stages ``first .. stop - 1`` of a step of size ``h`` from ``(t, y0)`` into ``Kst``;
-    False (status and time set) at the first non-finite one."""
+def _stages(Kst, A, C, first, stop, y0, ys, t, h, nq, K, D, damped, kargs, ist, fst, rw):
+    """Stages ``first .. stop - 1`` of a step of size ``h`` from ``(t, y0)`` into ``Kst``
+    (``ys`` holds the last stage's state: ``y_new`` for the stage at ``t + h``); False
+    (status and time set) at the first non-finite one.  The sums over stages run as
+    numpy's ``K[:s].T @ a[:s]`` would element by element, skipping zero coefficients."""
+    n = y0.size
     for s in range(first, stop):
-        dy = _combine(Kst, A[s], s) * h
-        Kst[s], ok = _rhs(y0 + dy, nq, K, D, damped, kargs, ist)
-        if not ok:
+        a = A[s]
+        for k in range(n):
+            acc = 0.0
+            for j in range(s):
+                if a[j] != 0.0:
+                    acc += a[j] * Kst[j, k]
+            ys[k] = y0[k] + acc * h
+        if not _rhs(ys, Kst[s], nq, K, D, damped, kargs, ist, rw):
             ist[I_STATUS] = BAD_ACCEL
             fst[F_FAIL_T] = t + C[s] * h
             return False
@@ -128,21 +143,12 @@ def _stages(Kst, A, C, first, stop, y0, t, h, nq, K, D, damped, kargs, ist, fst)
 
 
 @njit_cached
-def _dense_value(F, y_old, x):
-    """scipy's evaluation of the 7th-order interpolant at ``x = (t - t_old) / h``."""
-    y = np.zeros(y_old.size)
-    for i in range(F.shape[0]):
-        y += F[F.shape[0] - 1 - i]
-        y *= x if i % 2 == 0 else 1.0 - x
-    return y + y_old
-
-
-@njit_cached
-def advance(max_steps, y, f, y_old, Kst, F, ist, fst, t_bound, max_step, rtol, atol, t_out,
-            slack, Yo, nq, K, D, damped, kargs, coef):
+def advance(max_steps, y, f, y_old, y_new, Kst, F, ist, fst, t_bound, max_step, rtol, atol,
+            t_out, slack, Yo, nq, K, D, damped, kargs, rw, coef):
     """Take up to ``max_steps`` accepted steps, sampling ``t_out`` into ``Yo`` as they pass."""
     A, B, C, E3, E5, Dd = coef
     n = y.size
+    ns = Kst.shape[0]
     taken = 0
     while taken < max_steps and ist[I_NOUT] < t_out.size:
         t = fst[F_T]
@@ -156,8 +162,6 @@ def advance(max_steps, y, f, y_old, Kst, F, ist, fst, t_bound, max_step, rtol, a
         rejected = False
         h = 0.0
         t_new = t
-        y_new = y
-        f_new = f
         while not accepted:
             if h_abs < min_step:
                 ist[I_STATUS] = TOO_SMALL
@@ -167,21 +171,27 @@ def advance(max_steps, y, f, y_old, Kst, F, ist, fst, t_bound, max_step, rtol, a
                 t_new = t_bound
             h = t_new - t
             h_abs = abs(h)
-            Kst[0] = f
-            if not _stages(Kst, A, C, 1, N_STAGES, y, t, h, nq, K, D, damped, kargs, ist, fst):
+            for k in range(n):
+                Kst[0, k] = f[k]
+            # stage N_STAGES is the step's end: A[N_STAGES] holds B, C[N_STAGES] = 1
+            if not _stages(Kst, A, C, 1, N_STAGES + 1, y, y_new, t, h, nq, K, D, damped,
+                           kargs, ist, fst, rw):
                 return
-            y_new = y + h * _combine(Kst, B, N_STAGES)
-            f_new, ok = _rhs(y_new, nq, K, D, damped, kargs, ist)
-            if not ok:
-                ist[I_STATUS] = BAD_ACCEL
-                fst[F_FAIL_T] = t + h
-                return
-            Kst[N_STAGES] = f_new
-            scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
-            err5 = _combine(Kst, E5, N_STAGES + 1) / scale
-            err3 = _combine(Kst, E3, N_STAGES + 1) / scale
-            e5 = np.sum(err5 * err5)
-            e3 = np.sum(err3 * err3)
+            e5 = 0.0
+            e3 = 0.0
+            for k in range(n):
+                scale = atol[k] + max(abs(y[k]), abs(y_new[k])) * rtol
+                s5 = 0.0
+                s3 = 0.0
+                for j in range(N_STAGES + 1):
+                    if E5[j] != 0.0:
+                        s5 += E5[j] * Kst[j, k]
+                    if E3[j] != 0.0:
+                        s3 += E3[j] * Kst[j, k]
+                s5 /= scale
+                s3 /= scale
+                e5 += s5 * s5
+                e3 += s3 * s3
             if e5 == 0.0 and e3 == 0.0:
                 error_norm = 0.0
             else:
@@ -199,9 +209,10 @@ def advance(max_steps, y, f, y_old, Kst, F, ist, fst, t_bound, max_step, rtol, a
                 h_abs *= max(MIN_FACTOR, SAFETY * error_norm ** ERROR_EXPONENT)
                 rejected = True
                 ist[I_REJECTED] += 1
-        y_old[:] = y
-        y[:] = y_new
-        f[:] = f_new
+        for k in range(n):
+            y_old[k] = y[k]
+            y[k] = y_new[k]
+            f[k] = Kst[N_STAGES, k]
         fst[F_TOLD] = t
         fst[F_HPREV] = h
         fst[F_T] = t_new
@@ -212,25 +223,39 @@ def advance(max_steps, y, f, y_old, Kst, F, ist, fst, t_bound, max_step, rtol, a
         # samples inside this step: the step end itself, or the dense output (built once)
         while ist[I_NOUT] < t_out.size and t_out[ist[I_NOUT]] <= t_new + slack:
             ts = min(t_out[ist[I_NOUT]], t_new)
+            row = Yo[ist[I_NOUT]]
             if ts == t_new:
-                ys = y.copy()
+                for k in range(n):
+                    row[k] = y[k]
             else:
                 if ist[I_DENSE] == 0:
-                    if not _stages(Kst, A, C, N_STAGES + 1, Kst.shape[0], y_old, t, h, nq, K, D,
-                                   damped, kargs, ist, fst):
+                    if not _stages(Kst, A, C, N_STAGES + 1, ns, y_old, y_new, t, h, nq, K, D,
+                                   damped, kargs, ist, fst, rw):
                         return
-                    delta = y - y_old
-                    F[0] = delta
-                    F[1] = h * Kst[0] - delta
-                    F[2] = 2.0 * delta - h * (f + Kst[0])
-                    for r in range(Dd.shape[0]):
-                        F[3 + r] = h * _combine(Kst, Dd[r], Kst.shape[0])
+                    for k in range(n):
+                        delta = y[k] - y_old[k]
+                        F[0, k] = delta
+                        F[1, k] = h * Kst[0, k] - delta
+                        F[2, k] = 2.0 * delta - h * (f[k] + Kst[0, k])
+                        for r in range(Dd.shape[0]):
+                            acc = 0.0
+                            for j in range(ns):
+                                if Dd[r, j] != 0.0:
+                                    acc += Dd[r, j] * Kst[j, k]
+                            F[3 + r, k] = h * acc
                     ist[I_DENSE] = 1
-                ys = _dense_value(F, y_old, (ts - t) / h)
-            if not np.all(np.isfinite(ys[:2 * nq])):
-                ist[I_STATUS] = BAD_STATE
-                return
-            Yo[ist[I_NOUT]] = ys
+                x = (ts - t) / h
+                nf = F.shape[0]
+                for k in range(n):   # scipy's evaluation of the 7th-order interpolant
+                    v = 0.0
+                    for i in range(nf):
+                        v += F[nf - 1 - i, k]
+                        v *= x if i % 2 == 0 else 1.0 - x
+                    row[k] = v + y_old[k]
+            for k in range(2 * nq):
+                if not np.isfinite(row[k]):
+                    ist[I_STATUS] = BAD_STATE
+                    return
             ist[I_NOUT] += 1
 
 
@@ -260,18 +285,24 @@ class CompiledDOP853(CompiledLoop, DOP853):
         fst[F_T] = self.t0
         ist[I_NOUT] = 1
         args = (nq, m.K, m.D, m.damped, m.kernel_args)
+        rw = rhs_work(nq)
         # the work of damping rides along without error control, as in the Python driver
         atol = np.full(y.size, self.atol)
         atol[2 * nq:] = np.inf
         status = "ok"
         fst[F_FAIL_T] = self.t0
         ok = started = False
+        def rhs(yy):
+            out = np.empty(yy.size)
+            return out if _rhs(yy, out, *args, ist, rw) else None
+
         try:
-            f, ok = _rhs(y, *args, ist)
+            f = rhs(y)
+            ok = f is not None
             if ok:
                 if self.first_step is None:
-                    fst[F_HABS] = initial_step(y, f, self.t0, self.t_end, self.max_step,
-                                               self.rtol, atol, *args, ist, fst)
+                    fst[F_HABS], fst[F_FAIL_T] = initial_step(
+                        rhs, y, f, self.t0, self.t_end, self.max_step, self.rtol, atol)
                     ok = np.isfinite(fst[F_HABS])
                 else:
                     fst[F_HABS] = self.first_step
@@ -279,7 +310,7 @@ class CompiledDOP853(CompiledLoop, DOP853):
                 status = stopped(self.t0, non_finite_message("acceleration", float(fst[F_FAIL_T])))
             else:
                 started = True  # the initial state is a sample from here on
-                status = self._steps(y, f, atol, t_out, Yo, ist, fst, args, wall0)
+                status = self._steps(y, f, atol, t_out, Yo, ist, fst, args + (rw,), wall0)
         except np.linalg.LinAlgError as exc:
             # numba's solve refuses a singular or non-finite mass matrix, as numpy's does;
             # the samples written before it stay
@@ -297,11 +328,12 @@ class CompiledDOP853(CompiledLoop, DOP853):
         Kst = np.empty((N_STAGES_EXTENDED, y.size))
         F = np.empty((INTERPOLATOR_POWER, y.size))
         y_old = y.copy()
+        y_new = y.copy()
         slack = 1e-9 * (self.t_end - self.t0)
         try:
             with TimeBar(self.t0, self.t_end, "dop853") as bar:
                 while ist[I_NOUT] < t_out.size:
-                    advance(CHUNK, y, f, y_old, Kst, F, ist, fst, self.t_end, self.max_step,
+                    advance(CHUNK, y, f, y_old, y_new, Kst, F, ist, fst, self.t_end, self.max_step,
                             self.rtol, atol, t_out, slack, Yo, *args, COEFFICIENTS)
                     if ist[I_STATUS] != OK:
                         return self._why(ist, fst)

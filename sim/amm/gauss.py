@@ -22,8 +22,9 @@ import numpy as np
 from flexchain.sim.amm.alpha import (BAD_MATRIX, BAD_RESIDUAL, CONTINUE, F_FAIL_ND,
                                      F_FAIL_SCALE, F_FAIL_T, F_SCALE, I_FAIL_IT, I_FRESH_IT,
                                      I_HAS_J, I_NEWTON, I_NFEV, I_NJEV, I_NOUT, I_STATUS, I_STEP,
-                                     NOT_CONVERGED, OK, SINGULAR, CompiledLoop, _residual,
-                                     newton_test, record_sample, residual_jacobians)
+                                     NOT_CONVERGED, OK, SINGULAR, CompiledLoop, _all_finite,
+                                     _residual, newton_test, newton_work, record_sample,
+                                     residual_jacobians)
 from flexchain.sim.amm.kernel import njit_cached, damping_power
 from flexchain.sim.amm.linalg import announce_compile, lu_factor, lu_solve_factored
 from flexchain.sim.integrators.base import IntegrationResult
@@ -34,11 +35,9 @@ I_LU = I_FRESH_IT
 
 
 @njit_cached
-def _stage_states(q, qd, X, h, c, A, A2):
-    """Stage coordinates and rates (s, nq) of the stage accelerations ``X`` (s, nq)."""
+def _stage_states(q, qd, X, h, c, A, A2, Q, V):
+    """Stage coordinates and rates ``Q, V`` (s, nq) of the stage accelerations ``X``."""
     s, n = X.shape
-    Q = np.empty((s, n))
-    V = np.empty((s, n))
     for i in range(s):
         for r in range(n):
             a2 = 0.0
@@ -48,16 +47,14 @@ def _stage_states(q, qd, X, h, c, A, A2):
                 a1 += A[i, j] * X[j, r]
             Q[i, r] = q[r] + h * c[i] * qd[r] + h * h * a2
             V[i, r] = qd[r] + h * a1
-    return Q, V
 
 
 @njit_cached
-def _refresh(q, qd, qdd, h, A, A2, LU, piv, K, D, damped, kargs):
+def _refresh(q, qd, qdd, h, A, A2, LU, piv, K, D, damped, kargs, w, jq, jqd):
     """Factor the iteration matrix at ``(q, q', q'')`` into ``LU, piv``; a status code."""
     s = A.shape[0]
     n = q.size
-    jq, jqd = residual_jacobians(q, qd, qdd, K, D, damped, kargs)
-    _, M = _residual(q, qd, qdd, K, D, damped, kargs)
+    M = residual_jacobians(q, qd, qdd, K, D, damped, kargs, False, w, jq, jqd)
     for i in range(s):
         for k in range(s):
             a2 = h * h * A2[i, k]
@@ -68,7 +65,7 @@ def _refresh(q, qd, qdd, h, A, A2, LU, piv, K, D, damped, kargs):
                     if i == k:
                         v += M[r, cc]
                     LU[i * n + r, k * n + cc] = v
-    if not np.isfinite(np.sum(LU)):
+    if not _all_finite(LU):
         return BAD_MATRIX
     if not lu_factor(LU, piv):
         return SINGULAR
@@ -76,21 +73,24 @@ def _refresh(q, qd, qdd, h, A, A2, LU, piv, K, D, damped, kargs):
 
 
 @njit_cached
-def _newton(q, qd, X, h, c, A, A2, LU, piv, tol, max_newton, ist, fst, K, D, damped, kargs):
+def _newton(q, qd, X, h, c, A, A2, LU, piv, tol, max_newton, ist, fst, K, D, damped, kargs,
+            w, Q, V, R):
     """Simplified Newton from the guesses ``X`` (s, nq), updated in place; returns
-    (status, iterations, largest contraction)."""
+    (status, iterations, largest contraction).  ``w``: :func:`sim.amm.alpha.newton_work`;
+    ``Q, V`` (s, nq) and ``R`` (s nq) work arrays."""
     s, n = X.shape
     prev = -1.0
     nd = 0.0
     scale = 0.0
     theta_max = 0.0
-    R = np.empty(s * n)
+    res = w[0]
     for it in range(1, max_newton + 1):
-        Q, V = _stage_states(q, qd, X, h, c, A, A2)
+        _stage_states(q, qd, X, h, c, A, A2, Q, V)
         for i in range(s):
-            r, _ = _residual(Q[i], V[i], X[i], K, D, damped, kargs)
-            R[i * n:(i + 1) * n] = r
-        if not np.isfinite(np.sum(R)):
+            _residual(Q[i], V[i], X[i], K, D, damped, kargs, False, w)
+            for j in range(n):
+                R[i * n + j] = res[j]
+        if not _all_finite(R):
             return BAD_RESIDUAL, it, theta_max
         ist[I_NFEV] += s
         lu_solve_factored(LU, piv, R)
@@ -116,13 +116,18 @@ def _newton(q, qd, X, h, c, A, A2, LU, piv, tol, max_newton, ist, fst, K, D, dam
 
 @njit_cached
 def advance(k_stop, q, qd, qdd, X, aux, LU, piv, ist, fst, out_idx, Qo, QDo, AUXo, t0, h,
-            c, b, A, A2, bA, E, e1, tol, max_newton, refresh_theta, K, D, damped, kargs):
+            c, b, A, A2, bA, E, e1, tol, max_newton, refresh_theta, K, D, damped, kargs, w):
     """Step from step ``ist[I_STEP]`` up to ``k_stop`` or the first failure; the state
     ``q, qd, qdd`` (step end), the guesses ``X``, ``aux`` and the factored iteration matrix
     ``LU, piv`` are updated in place, samples written as in :func:`sim.amm.alpha.advance`."""
     s, n = X.shape
     naux = aux.size
     Xt = np.empty((s, n))
+    Q = np.empty((s, n))
+    V = np.empty((s, n))
+    R = np.empty(s * n)
+    jq = np.empty((n, n))
+    jqd = np.empty((n, n))
     while ist[I_STEP] < k_stop:
         k1 = ist[I_STEP] + 1
         t1 = t0 + k1 * h
@@ -132,15 +137,18 @@ def advance(k_stop, q, qd, qdd, X, aux, LU, piv, ist, fst, out_idx, Qo, QDo, AUX
         for attempt in range(2):
             fresh = ist[I_HAS_J] == 0
             if fresh:
-                status = _refresh(q, qd, qdd, h, A, A2, LU, piv, K, D, damped, kargs)
+                status = _refresh(q, qd, qdd, h, A, A2, LU, piv, K, D, damped, kargs, w, jq,
+                                  jqd)
                 ist[I_NJEV] += 1
                 ist[I_LU] += 1
                 if status != OK:
                     break
                 ist[I_HAS_J] = 1
-            Xt[:, :] = X
+            for i in range(s):
+                for r in range(n):
+                    Xt[i, r] = X[i, r]
             status, last, theta = _newton(q, qd, Xt, h, c, A, A2, LU, piv, tol, max_newton,
-                                          ist, fst, K, D, damped, kargs)
+                                          ist, fst, K, D, damped, kargs, w, Q, V, R)
             if status == OK or status == BAD_RESIDUAL or fresh:
                 break
             ist[I_HAS_J] = 0  # stale iteration matrix: refresh and try again
@@ -152,7 +160,7 @@ def advance(k_stop, q, qd, qdd, X, aux, LU, piv, ist, fst, out_idx, Qo, QDo, AUX
         if theta > refresh_theta:
             ist[I_HAS_J] = 0  # slow contraction: a fresh matrix for the next step
         if naux:
-            Q, V = _stage_states(q, qd, Xt, h, c, A, A2)
+            _stage_states(q, qd, Xt, h, c, A, A2, Q, V)
             g = 0.0
             for i in range(s):
                 g += b[i] * damping_power(V[i], D)
@@ -205,11 +213,12 @@ class CompiledGaussLegendre(CompiledLoop, GaussLegendre):
             LU = np.zeros((s * nq, s * nq))
             piv = np.zeros(s * nq, dtype=np.int64)
             coef = tuple(np.ascontiguousarray(a) for a in tableau(s))
+            w = newton_work(nq)
 
             def step_to(k_stop):
                 advance(k_stop, q, qd, qdd, X, aux, LU, piv, ist, fst, idx, Qo, QDo, AUXo,
                         self.t0, self.h, *coef, self.newton_tol, self.max_newton,
-                        self.refresh_theta, m.K, m.D, m.damped, m.kernel_args)
+                        self.refresh_theta, m.K, m.D, m.damped, m.kernel_args, w)
 
             status = self._fixed_step_chunks(step_to, ist, fst, wall0)
             nout = int(ist[I_NOUT])

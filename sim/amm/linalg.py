@@ -25,6 +25,23 @@ except ImportError:  # pragma: no cover
         return f
 
 LinAlgError = np.linalg.LinAlgError
+
+if numba is not None:
+    from numba import types as _t
+    from numba.np.linalg import F_INT_nbtype as _F_INT, F_INT_nptype as LAPACK_INT
+    # numba's own BLAS/LAPACK entry points (scipy's cython_blas/cython_lapack behind them), as
+    # numba's ``A @ x`` and ``np.linalg.solve`` call them, without their copies, checks and
+    # result arrays: the same arithmetic, a fraction of the compile time and call overhead
+    _xgesv = _t.ExternalFunction("numba_xgesv", _t.intc(
+        _t.char, _t.intp, _t.intp, _t.CPointer(_t.float64), _t.intp, _t.CPointer(_F_INT),
+        _t.CPointer(_t.float64), _t.intp))
+    _xxgemv = _t.ExternalFunction("numba_xxgemv", _t.intc(
+        _t.char, _t.char, _t.intp, _t.intp, _t.voidptr, _t.voidptr, _t.intp, _t.voidptr,
+        _t.voidptr, _t.voidptr))
+else:  # pragma: no cover
+    LAPACK_INT = np.int32
+_KIND_D = ord("d")
+_TRANS = ord("t")
 _ANNOUNCED = set()
 
 
@@ -113,13 +130,42 @@ def lu_solve(A, b):
 
 
 @njit_cached
-def solve(A, b):
-    """``A^-1 b`` as ``np.linalg.solve`` answers it for the kernel (a new array; A and b
-    untouched), raising ``LinAlgError`` with numpy's messages for a non-finite or singular
-    matrix; in place and about a tenth of numba's LAPACK binding to compile."""
+def solve_into(A, b):
+    """``b <- A^-1 b``, overwriting ``A`` with its factors, raising ``LinAlgError`` with
+    numpy's messages for a non-finite or singular matrix."""
     if not (np.isfinite(np.sum(A)) and np.isfinite(np.sum(b))):
         raise LinAlgError("Array must not contain infs or NaNs.")
-    x = b.copy()
-    if not lu_solve(A.copy(), x):
+    if not lu_solve(A, b):
         raise LinAlgError("Matrix is singular to machine precision.")
+
+
+@njit_cached
+def solve(A, b):
+    """``A^-1 b`` as ``np.linalg.solve`` answers it for the kernel (a new array; A and b
+    untouched; :func:`solve_into`'s errors); about a tenth of numba's LAPACK binding to
+    compile."""
+    x = b.copy()
+    solve_into(A.copy(), x)
     return x
+
+
+@njit_cached
+def blas_mv(A, x, y, ab):
+    """``y <- A @ x`` by BLAS dgemv, exactly as numba's ``A @ x`` computes it (C-ordered ``A``
+    as the transpose of a column-major one); ``ab`` holds ``(1.0, 0.0)`` (alpha, beta)."""
+    rows, cols = A.shape
+    _xxgemv(_KIND_D, _TRANS, cols, rows, ab.ctypes, A.ctypes, cols, x.ctypes, ab[1:].ctypes,
+            y.ctypes)
+
+
+@njit_cached
+def lapack_solve(A, B, b, work, ipiv):
+    """``b <- (A + B)^-1 b`` by LAPACK dgesv on a column-major copy of ``A + B`` in ``work``
+    (n * n), as numba's ``np.linalg.solve(A + B, b)`` does it (the same factorization, the
+    same round-off); ``ipiv`` (n, :data:`LAPACK_INT`).  False for an exactly singular
+    matrix."""
+    n = b.size
+    for c in range(n):
+        for r in range(n):
+            work[c * n + r] = A[r, c] + B[r, c]
+    return _xgesv(_KIND_D, n, 1, work.ctypes, n, ipiv.ctypes, b.ctypes, n) == 0
