@@ -23,9 +23,9 @@ import time
 
 import numpy as np
 
-from flexchain.sim.amm.kernel import njit_cached, damping_power, mass_force
+from flexchain.sim.amm.kernel import damping_power, mass_force, njit_cached
 from flexchain.sim.amm.linalg import (LAPACK_INT, announce_compile, blas_mv, lapack_solve,
-                                      lu_factor, lu_solve_factored)
+                                      lu_factor, lu_solve_factored, njit_inline)
 from flexchain.sim.integrators.base import (IntegrationResult, NonFiniteError, interrupted_message,
                                             non_finite_message, stopped, wall_limit_message)
 from flexchain.sim.progress import TimeBar
@@ -62,7 +62,7 @@ def newton_work(n):
             np.array([1.0, 0.0]))
 
 
-@njit_cached
+@njit_inline
 def _all_finite(a):
     """Every entry of the array ``a`` (any shape) finite."""
     for v in a.flat:
@@ -71,7 +71,7 @@ def _all_finite(a):
     return True
 
 
-@njit_cached
+@njit_inline
 def _residual(q, qd, x, K, D, damped, kargs, blas, w):
     """``r = M(q) x - f(q, q')`` into ``w``'s residual with the elastic and damping forces of
     the model; returns ``M(q)``.
@@ -116,7 +116,7 @@ def _residual(q, qd, x, K, D, damped, kargs, blas, w):
     return M
 
 
-@njit_cached
+@njit_inline
 def residual_jacobians(q, qd, x, K, D, damped, kargs, blas, w, jq, jqd):
     """``dr/dq, dr/dq'`` into ``jq, jqd`` by the reference's one-sided differences; returns
     ``M(q)``."""
@@ -143,22 +143,25 @@ def residual_jacobians(q, qd, x, K, D, damped, kargs, blas, w, jq, jqd):
     return M
 
 
-@njit_cached
-def _iteration_matrix(J, bq, bqd, x, bp, gp, K, D, damped, kargs, blas, w, q1, qd1):
-    """``J <- beta' dr/dq + gamma' dr/dq'`` at ``(bq + beta' x, bqd + gamma' x, x)`` by the
-    reference's one-sided differences; False if it is not finite."""
+@njit_inline
+def _at_trial(bq, bqd, x, bp, gp, q1, qd1):
+    """``q1, qd1 <- bq + beta' x, bqd + gamma' x``."""
     for i in range(x.size):
         q1[i] = bq[i] + bp * x[i]
         qd1[i] = bqd[i] + gp * x[i]
-    A = w[4]
-    residual_jacobians(q1, qd1, x, K, D, damped, kargs, blas, w, A, J)
-    for i in range(x.size):
-        for j in range(x.size):
-            J[i, j] = bp * A[i, j] + gp * J[i, j]
+
+
+@njit_inline
+def _iteration_matrix(J, jq, bp, gp):
+    """``J <- beta' jq + gamma' J`` (``J`` holding ``dr/dq'`` on entry); False if it is not
+    finite."""
+    for i in range(J.shape[0]):
+        for j in range(J.shape[1]):
+            J[i, j] = bp * jq[i, j] + gp * J[i, j]
     return _all_finite(J)
 
 
-@njit_cached
+@njit_inline
 def newton_test(nd, prev, scale, tol, ist, fst):
     """The reference's convergence test on a correction of size ``nd`` after one of size
     ``prev`` (< 0: none yet): OK, DIVERGED (details to ``fst``) or CONTINUE.  Convergence is
@@ -179,7 +182,7 @@ def newton_test(nd, prev, scale, tol, ist, fst):
     return CONTINUE
 
 
-@njit_cached
+@njit_inline
 def _newton(bq, bqd, x, J, bp, gp, tol, max_newton, ist, fst, K, D, damped, kargs, blas,
             lapack, w, q1, qd1):
     """Newton on ``x`` (in place) with ``M(q) + J``, M fresh at every iteration; returns
@@ -194,9 +197,7 @@ def _newton(bq, bqd, x, J, bp, gp, tol, max_newton, ist, fst, K, D, damped, karg
     nd = 0.0
     scale = 0.0
     for it in range(1, max_newton + 1):
-        for i in range(n):
-            q1[i] = bq[i] + bp * x[i]
-            qd1[i] = bqd[i] + gp * x[i]
+        _at_trial(bq, bqd, x, bp, gp, q1, qd1)
         M = _residual(q1, qd1, x, K, D, damped, kargs, blas, w)
         if not _all_finite(r):
             return BAD_RESIDUAL, it
@@ -228,7 +229,7 @@ def _newton(bq, bqd, x, J, bp, gp, tol, max_newton, ist, fst, K, D, damped, karg
     return NOT_CONVERGED, max_newton
 
 
-@njit_cached
+@njit_inline
 def record_sample(k1, t1, q, qd, aux, ist, fst, out_idx, Qo, QDo, AUXo):
     """After step ``k1`` (at ``t1``): write the state if the step is the next output's; False
     (status BAD_STATE) for a non-finite state there."""
@@ -247,7 +248,7 @@ def record_sample(k1, t1, q, qd, aux, ist, fst, out_idx, Qo, QDo, AUXo):
     return True
 
 
-@njit_cached
+@njit_inline
 def _predict(q, qd, qdd, acc, h, am, af, beta, gamma, a_known, bq, bqd, x):
     """The step's known parts ``a_known``, ``bq``, ``bqd`` (the reference's expressions,
     element by element) and the Newton start ``x = q''``."""
@@ -263,7 +264,7 @@ def _predict(q, qd, qdd, acc, h, am, af, beta, gamma, a_known, bq, bqd, x):
         x[i] = qdd[i]
 
 
-@njit_cached
+@njit_inline
 def _accept(k1, t1, h, c, bp, gp, x, a_known, bq, bqd, q, qd, qdd, acc, aux, D, ist, fst,
             out_idx, Qo, QDo, AUXo):
     """The step's end state from the converged ``x``, the trapezoidal work of damping, the
@@ -310,8 +311,10 @@ def advance_reference(k_stop, q, qd, qdd, acc, aux, J, ist, fst, out_idx, Qo, QD
         for attempt in range(2):
             fresh = ist[I_HAS_J] == 0
             if fresh:
-                if not _iteration_matrix(J, bq, bqd, qdd, bp, gp, K, D, damped, kargs, True, w,
-                                         q1, qd1):
+                # beta' dr/dq + gamma' dr/dq' at the predictor, by one-sided differences
+                _at_trial(bq, bqd, qdd, bp, gp, q1, qd1)
+                residual_jacobians(q1, qd1, qdd, K, D, damped, kargs, True, w, w[4], J)
+                if not _iteration_matrix(J, w[4], bp, gp):
                     status = BAD_MATRIX
                     break
                 ist[I_HAS_J] = 1
@@ -351,18 +354,25 @@ def advance_modified(k_stop, q, qd, qdd, acc, aux, J, ist, fst, out_idx, Qo, QDo
         k1 = ist[I_STEP] + 1
         t1 = t0 + k1 * h
         _predict(q, qd, qdd, acc, h, am, af, beta, gamma, a_known, bq, bqd, x)
-        status, last = _newton(bq, bqd, x, J0, bp, gp, tol, max_newton, ist, fst, K, D,
-                               damped, kargs, False, lapack, w, q1, qd1)
-        if not (status == OK or status == BAD_RESIDUAL or status == SINGULAR):
-            ist[I_NJEV] += 1
-            if not _iteration_matrix(J, bq, bqd, qdd, bp, gp, K, D, damped, kargs, False, w,
-                                     q1, qd1):
-                status = BAD_MATRIX
-            else:
+        status = OK
+        last = 0
+        for attempt in range(2):
+            Jm = J0
+            if attempt == 1:
+                # the constant matrix failed: once more with a fresh finite-difference one
+                ist[I_NJEV] += 1
+                _at_trial(bq, bqd, qdd, bp, gp, q1, qd1)
+                residual_jacobians(q1, qd1, qdd, K, D, damped, kargs, False, w, w[4], J)
+                if not _iteration_matrix(J, w[4], bp, gp):
+                    status = BAD_MATRIX
+                    break
                 for i in range(x.size):
                     x[i] = qdd[i]
-                status, last = _newton(bq, bqd, x, J, bp, gp, tol, max_newton, ist, fst, K,
-                                       D, damped, kargs, False, lapack, w, q1, qd1)
+                Jm = J
+            status, last = _newton(bq, bqd, x, Jm, bp, gp, tol, max_newton, ist, fst, K, D,
+                                   damped, kargs, False, lapack, w, q1, qd1)
+            if status == OK or status == BAD_RESIDUAL or status == SINGULAR:
+                break
         if status != OK:
             ist[I_STATUS] = status
             ist[I_FAIL_IT] = last

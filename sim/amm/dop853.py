@@ -26,7 +26,7 @@ from scipy.integrate import DOP853 as _ScipyDOP853  # its class attributes are t
 
 from flexchain.sim.amm.alpha import CompiledLoop
 from flexchain.sim.amm.kernel import njit_cached, damping_power, mass_force
-from flexchain.sim.amm.linalg import announce_compile, solve_into
+from flexchain.sim.amm.linalg import announce_compile, njit_inline, solve_into
 from flexchain.sim.integrators.base import (IntegrationResult, interrupted_message, non_finite_message,
                                             stopped, wall_limit_message)
 from flexchain.sim.progress import TimeBar
@@ -120,7 +120,7 @@ def initial_step(rhs, y0, f0, t0, t_bound, max_step, rtol, atol):
     return min(100.0 * h0, h1, interval, max_step), t0
 
 
-@njit_cached
+@njit_inline
 def _stages(Kst, A, C, first, stop, y0, ys, t, h, nq, K, D, damped, kargs, ist, fst, rw):
     """Stages ``first .. stop - 1`` of a step of size ``h`` from ``(t, y0)`` into ``Kst``
     (``ys`` holds the last stage's state: ``y_new`` for the stage at ``t + h``); False

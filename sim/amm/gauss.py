@@ -26,7 +26,8 @@ from flexchain.sim.amm.alpha import (BAD_MATRIX, BAD_RESIDUAL, CONTINUE, F_FAIL_
                                      _residual, newton_test, newton_work, record_sample,
                                      residual_jacobians)
 from flexchain.sim.amm.kernel import njit_cached, damping_power
-from flexchain.sim.amm.linalg import announce_compile, lu_factor, lu_solve_factored
+from flexchain.sim.amm.linalg import (announce_compile, lu_factor, lu_solve_factored,
+                                      njit_inline)
 from flexchain.sim.integrators.base import IntegrationResult
 from flexchain.sim.integrators.gauss_legendre import GaussLegendre, tableau
 
@@ -34,7 +35,7 @@ from flexchain.sim.integrators.gauss_legendre import GaussLegendre, tableau
 I_LU = I_FRESH_IT
 
 
-@njit_cached
+@njit_inline
 def _stage_states(q, qd, X, h, c, A, A2, Q, V):
     """Stage coordinates and rates ``Q, V`` (s, nq) of the stage accelerations ``X``."""
     s, n = X.shape
@@ -49,7 +50,7 @@ def _stage_states(q, qd, X, h, c, A, A2, Q, V):
             V[i, r] = qd[r] + h * a1
 
 
-@njit_cached
+@njit_inline
 def _refresh(q, qd, qdd, h, A, A2, LU, piv, K, D, damped, kargs, w, jq, jqd):
     """Factor the iteration matrix at ``(q, q', q'')`` into ``LU, piv``; a status code."""
     s = A.shape[0]
@@ -72,7 +73,7 @@ def _refresh(q, qd, qdd, h, A, A2, LU, piv, K, D, damped, kargs, w, jq, jqd):
     return OK
 
 
-@njit_cached
+@njit_inline
 def _newton(q, qd, X, h, c, A, A2, LU, piv, tol, max_newton, ist, fst, K, D, damped, kargs,
             w, Q, V, R):
     """Simplified Newton from the guesses ``X`` (s, nq), updated in place; returns

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from flexchain.sim.amm.linalg import njit_cached, solve
+from flexchain.sim.amm.linalg import njit_cached, solve_into
 
 
 @njit_cached
@@ -322,14 +322,31 @@ def mass_force(q, qd, Qext, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, 
     return M, f
 
 
-@njit_cached
 def accel(q, qd, Qext, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
           Gbar, Gx, GL, Gp, GG):
-    """``q'' = M^-1 f`` (one compiled call: assembly and solve; ``LinAlgError`` for a
-    non-finite or singular mass matrix, as numpy's solve)."""
+    """``q'' = M^-1 f``: the compiled :func:`mass_force` and an in-place solve
+    (``LinAlgError`` for a non-finite or singular mass matrix, as numpy's solve).
+
+    Two compiled calls from Python rather than one compiled function: a compiled caller of
+    :func:`mass_force` costs a re-optimization of the whole kernel at its first compilation,
+    and the compiled loops never call this (they assemble and solve themselves).
+    """
     M, f = mass_force(q, qd, Qext, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
                       Gbar, Gx, GL, Gp, GG)
-    return solve(M, f)
+    solve_into(M, f)
+    return f
+
+
+accel.py_func = accel  # the same under either backend (model.py picks ``.py_func``)
+
+
+@njit_cached
+def _link_eta(q, off, i, eta):
+    """``eta <- `` link ``i``'s modal coordinates, zero-padded."""
+    it = off[i]
+    Ni = off[i + 1] - it - 1
+    for j in range(eta.size):
+        eta[j] = q[it + 1 + j] if j < Ni else 0.0
 
 
 @njit_cached
@@ -340,10 +357,10 @@ def frames(q, off, stiff, lin, alpha, phiL, GL):
     pos = np.zeros((n + 1, 2))
     angles = np.zeros(n)
     ang = 0.0
+    eta = np.zeros(N)
     for i in range(n):
         it = off[i]
-        eta = np.zeros(N)
-        eta[:off[i + 1] - it - 1] = q[it + 1:off[i + 1]]
+        _link_eta(q, off, i, eta)
         ang += q[it]
         angles[i] = ang
         px = lin[i, 3]
@@ -369,10 +386,9 @@ def potential(q, K, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
     n = lin.shape[0]
     N = alpha.shape[1]
     pos, ang = frames(q, off, stiff, lin, alpha, phiL, GL)
+    eta = np.zeros(N)
     for i in range(n):
-        it = off[i]
-        eta = np.zeros(N)
-        eta[:off[i + 1] - it - 1] = q[it + 1:off[i + 1]]
+        _link_eta(q, off, i, eta)
         sx = lin[i, 1]
         if stiff:
             sx -= 0.5 * _dot(eta, _mv(Gbar[i], eta))
@@ -395,9 +411,13 @@ def monitors(Q, QD, K, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
     momentum = np.empty(nt)
     tip = np.empty((nt, 2))
     zero = np.zeros(nq)
+    q = np.empty(nq)
+    qd = np.empty(nq)
+    n = lin.shape[0]
     for k in range(nt):
-        q = np.ascontiguousarray(Q[k])
-        qd = np.ascontiguousarray(QD[k])
+        for i in range(nq):
+            q[i] = Q[k, i]
+            qd[i] = QD[k, i]
         # M does not depend on the rates: the force part of this call is not needed
         M, _ = mass_force(q, zero, zero, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL,
                           Mphi, Gbar, Gx, GL, Gp, GG)
@@ -405,5 +425,7 @@ def monitors(Q, QD, K, off, stiff, grav, tip_mass, lin, alpha, hmom, phiL, Mphi,
         energy[k] = 0.5 * _dot(qd, Mqd) + potential(q, K, off, stiff, grav, tip_mass, lin, alpha,
                                                  hmom, phiL, Mphi, Gbar, Gx, GL, Gp, GG)
         momentum[k] = Mqd[0]
-        tip[k] = frames(q, off, stiff, lin, alpha, phiL, GL)[0][-1]
+        pos = frames(q, off, stiff, lin, alpha, phiL, GL)[0]
+        tip[k, 0] = pos[n, 0]
+        tip[k, 1] = pos[n, 1]
     return energy, momentum, tip

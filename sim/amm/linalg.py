@@ -17,12 +17,17 @@ try:  # numba is a dependency; the guard only keeps the module importable while 
     # error_model="numpy": a float division by zero gives inf (checked where it matters)
     # instead of raising, which spares every division a branch and some compile time
     njit_cached = numba.njit(cache=True, nogil=True, error_model="numpy")
+    # small helpers inlined into their callers at numba's IR level: no library of their own to
+    # optimize, generate and link at the first compilation
+    njit_inline = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 except ImportError:  # pragma: no cover
     numba = None
 
     def njit_cached(f):
         f.py_func = f
         return f
+
+    njit_inline = njit_cached
 
 LinAlgError = np.linalg.LinAlgError
 
