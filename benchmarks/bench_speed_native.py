@@ -6,9 +6,9 @@ the markdown in ``bench_speed_native.md``):
 ``per_step``
     CPU microseconds (process time; wall beside it) of a compiled generalized-alpha step
     (h = 1e-3, free vibration about theta_i = 45 deg from the shared initial bend): the
-    marginal cost of a step of the integrator's ``run()`` (difference of 4000- and 2000-step
-    runs, so the per-run costs are not spread over the steps), and beside it a whole
-    ``simulate`` call (model build, run, history) divided by its 2000 steps; for n = 1..10
+    integrator's ``run()`` alone over 4000 steps (the model build, ~8 ms, is not spread over
+    the steps), and beside it a whole ``simulate`` call (build, run, history) divided by its
+    2000 steps; for n = 1..10
     links at N = 5 and for N = 1..30 modes per link at n = 2, with the reference Newton and
     with ``newton="modified"``; the cost of a right-hand side
     (:func:`sim.amm.kernel.mass_force` in a compiled loop) beside it.
@@ -120,34 +120,29 @@ def _alpha_solver(model, steps, newton):
                                     dt_out=0.1, newton=newton)
 
 
-def run_cost(model, newton, repeat, steps=2000):
-    """Marginal cost of a compiled generalized-alpha step: (CPU, wall) microseconds per step
-    of ``run()`` alone, as the difference of runs of ``2 steps`` and ``steps`` steps (best of
-    ``repeat`` each; model, problem and integrator built outside the timing), which removes
-    the per-run costs (start, buffers, chunking) that a per-run average spreads over the
-    steps; and Newton iterations per step."""
-    out = {}
-    for k in (steps, 2 * steps):
-        solvers = [_alpha_solver(model, k, newton) for _ in range(repeat)]
-        walls, cpus = [], []
-        for sol in solvers:
-            w, c = time.perf_counter(), time.process_time()
-            res = sol.run()
-            cpus.append(time.process_time() - c)
-            walls.append(time.perf_counter() - w)
-        assert res.status == "ok", res.status
-        out[k] = (min(cpus), min(walls), res.stats)
-    cpu = 1e6 * (out[2 * steps][0] - out[steps][0]) / steps
-    wall = 1e6 * (out[2 * steps][1] - out[steps][1]) / steps
-    st = out[2 * steps][2]
-    return cpu, wall, st["newton_iterations"] / st["steps"]
+def run_cost(model, newton, repeat, steps=4000):
+    """Cost of a compiled generalized-alpha step: (CPU, wall) microseconds per step of the
+    integrator's ``run()`` alone over ``steps`` steps (best of ``repeat``; model, problem and
+    integrator built outside the timing; the per-run part of ``run()``, start and buffers,
+    is 0.1-0.2 ms, under 1 % of these runs), and Newton iterations per step."""
+    walls, cpus = [], []
+    for sol in [_alpha_solver(model, steps, newton) for _ in range(repeat)]:
+        w, c = time.perf_counter(), time.process_time()
+        res = sol.run()
+        cpus.append(time.process_time() - c)
+        walls.append(time.perf_counter() - w)
+    assert res.status == "ok", res.status
+    st = res.stats
+    return (1e6 * min(cpus) / st["steps"], 1e6 * min(walls) / st["steps"],
+            st["newton_iterations"] / st["steps"])
 
 
 def per_step_row(n, N, repeat, steps=2000):
     """Costs per step of compiled generalized-alpha for n links of N modes each:
-    ``us_per_step_<newton>`` (CPU) and ``wall_us_per_step_<newton>``, the marginal cost of a
-    step (:func:`run_cost`); ``simulate_us_per_step_<newton>``, a whole :func:`simulate` call
-    of ``steps`` steps (build, run, history) in CPU time divided by the steps; Newton
+    ``us_per_step_<newton>`` (CPU) and ``wall_us_per_step_<newton>``, the integrator's
+    ``run()`` alone (:func:`run_cost`); ``simulate_us_per_step_<newton>``, a whole
+    :func:`simulate` call of ``steps`` steps (build, run, history) in CPU time divided by
+    the steps (the build, ~8 ms, is then most of it for small models); Newton
     iterations per step; ``us_per_rhs``, one :func:`mass_force` in a compiled loop."""
     chain = Chain.uniform(n, "pinned-free", theta=(math.radians(SCENE_DEG),) * (n - 1))
     row = {"section": "per_step", "n": n, "N": N, "nq": n * (N + 1)}
@@ -159,7 +154,7 @@ def per_step_row(n, N, repeat, steps=2000):
         run()  # compiled outside the timing
         _, cpu, h = best_wall_cpu(run, repeat)
         row[f"us_per_step_{newton}"], row[f"wall_us_per_step_{newton}"], \
-            row[f"newton_per_step_{newton}"] = run_cost(model, newton, repeat, steps)
+            row[f"newton_per_step_{newton}"] = run_cost(model, newton, repeat)
         row[f"simulate_us_per_step_{newton}"] = 1e6 * cpu / h.stats["steps"]
     row["us_per_rhs"] = _rhs_cost(model, reps=max(2000, 200000 // (n * N * N + 1)))
     return row

@@ -70,7 +70,7 @@ def announce_compile(dispatcher, what: str, stream=None) -> bool:
     _ANNOUNCED.add(what)
     where = os.environ.get("NUMBA_CACHE_DIR") or "__pycache__ beside the sources"
     print(f"flexchain: compiling the native model's {what} with numba; this happens once "
-          f"(about half a minute on 2 cores), later runs load it from the cache ({where})",
+          f"(10-20 s on 2 cores), later runs load it from the cache ({where})",
           file=stream if stream is not None else sys.stderr, flush=True)
     return True
 
