@@ -122,24 +122,35 @@ def residual_jacobians(q, qd, x, K, D, damped, kargs, blas, w, jq, jqd):
     ``M(q)``."""
     r, r0, _, v, _, _, _, _, _ = w
     n = q.size
-    M = _residual(q, qd, x, K, D, damped, kargs, blas, w)
-    for i in range(n):
-        r0[i] = r[i]
-    for j in range(n):
-        d = _SQRT_EPS * max(1.0, abs(q[j]))
-        for i in range(n):
-            v[i] = q[i]
-        v[j] += d
-        _residual(v, qd, x, K, D, damped, kargs, blas, w)
-        for i in range(n):
-            jq[i, j] = (r[i] - r0[i]) / d
-        d = _SQRT_EPS * max(1.0, abs(qd[j]))
-        for i in range(n):
-            v[i] = qd[i]
-        v[j] += d
-        _residual(q, v, x, K, D, damped, kargs, blas, w)
-        for i in range(n):
-            jqd[i, j] = (r[i] - r0[i]) / d
+    M = np.empty((0, 0))
+    # one call site of the residual (it is inlined): evaluation e = 0 is the base, 2j + 1
+    # moves q_j and 2j + 2 moves q'_j
+    for e in range(2 * n + 1):
+        j = (e - 1) // 2
+        qa = q
+        qda = qd
+        d = 1.0
+        if e > 0:
+            base = q if e % 2 == 1 else qd
+            d = _SQRT_EPS * max(1.0, abs(base[j]))
+            for i in range(n):
+                v[i] = base[i]
+            v[j] += d
+            if e % 2 == 1:
+                qa = v
+            else:
+                qda = v
+        Me = _residual(qa, qda, x, K, D, damped, kargs, blas, w)
+        if e == 0:
+            M = Me
+            for i in range(n):
+                r0[i] = r[i]
+        elif e % 2 == 1:
+            for i in range(n):
+                jq[i, j] = (r[i] - r0[i]) / d
+        else:
+            for i in range(n):
+                jqd[i, j] = (r[i] - r0[i]) / d
     return M
 
 
