@@ -438,7 +438,7 @@ def main(argv=None):
     repeat = 1 if a.quick else a.repeat
     sections = set(a.sections.split(","))
     os.makedirs(a.out, exist_ok=True)
-    head = f"machine: {machine()}; best of {repeat}"
+    head = f"machine: {machine()}; load average {os.getloadavg()[0]:.1f}; best of {repeat}"
     print(head + "\n", flush=True)
     text, rows = [head, ""], []
 
@@ -449,7 +449,10 @@ def main(argv=None):
         print(t, flush=True)
         save(a.out, text, rows, name)  # what was measured survives a later failure
 
-    name = "bench_speed_native_compile" if sections == {"compile"} else "bench_speed_native"
+    # the compile section alone, and the native sections without Exudyn, have files of their
+    # own (bench_speed_native.md holds a whole run, Exudyn included)
+    name = ("bench_speed_native_compile" if sections == {"compile"} else
+            "bench_speed_native" if "exudyn" in sections else "bench_speed_native_loops")
     if "compile" in sections:
         emit("compile", compile_rows())
 
@@ -474,7 +477,7 @@ def main(argv=None):
                     scene.append(exudyn_scene_row(kind, size, step, fastest[(kind, size)], truth, 1))
             exudyn_rows = [r for r in scene if r["model"].startswith("exudyn")]
             emit("scene (Exudyn, fastest screened settings)", exudyn_rows)
-        emit("versus", versus_rows(scene))
+            emit("versus", versus_rows(scene))
 
 
 def save(out, text, rows, name="bench_speed_native"):

@@ -6,9 +6,17 @@ same Newton iteration on ``q''`` with the mass matrix fresh at every iteration, 
 forward-difference iteration matrix ``beta' dr/dq + gamma' dr/dq'`` kept across steps and
 refreshed by the same rule, the same convergence and divergence tests and the same trapezoidal
 work of damping -- inside one numba function, so a step costs its kernel calls and nothing
-else (the Python loop spends ~100 us a step on interpreter overhead against ~7 us of
-arithmetic).  The two loops agree to round-off; the Python one stays the reference and serves
-every problem with Python callbacks (joint torques, prescribed joints).
+else (the Python loop spends ~100 us a step on interpreter overhead).  The products and the
+solves of that mode go through the BLAS and LAPACK routines numba's ``@`` and
+``np.linalg.solve`` call, into work arrays allocated once a run.  The two loops agree to
+round-off; the Python one stays the reference and serves every problem with Python callbacks
+(joint torques, prescribed joints).  ``newton="modified"`` (:class:`CompiledGeneralizedAlpha`)
+is another Newton with its own loop, :func:`advance_modified`, compiled only when used.
+
+The residual, its Jacobians and the Newton iteration are inlined into the two loops at
+numba's IR level (``njit_inline``): every compiled function that calls the kernel re-optimizes
+and re-generates all of it at its first compilation, so fewer such functions is most of the
+cold compile time.
 
 The compiled loop covers what the model holds as arrays: elasticity, joint and modal damping,
 gravity, foreshortening and the payload.  Its state lives in arrays that persist between
@@ -473,13 +481,14 @@ class CompiledGeneralizedAlpha(CompiledLoop, GeneralizedAlpha):
     ----------
     newton : {"reference", "modified"}
         ``"reference"`` (default) is the reference loop's Newton, operation for operation
-        (LAPACK solves, finite-difference iteration matrix refreshed by its rule): the same
-        iterations and the same result to round-off.  ``"modified"`` iterates with ``M(q) +
+        (BLAS products and LAPACK solves, finite-difference iteration matrix refreshed by its
+        rule): the same iterations and the same result to round-off.  ``"modified"`` iterates with ``M(q) +
         beta' K + gamma' D`` -- the mass matrix fresh at every iteration, the elastic and
         damping parts exact, the state-dependent inertial (centrifugal, Coriolis,
         foreshortening) parts of ``dr/dq, dr/dq'`` left out, which are ``O(h Omega)`` of it
-        -- solved in place up to :data:`INPLACE_MAX` unknowns, and retries a step whose
-        Newton fails with it once with the finite-difference matrix.  No finite-difference
+        -- products by loops, solved in place up to :data:`INPLACE_MAX` unknowns (LAPACK
+        above), and retries a step whose Newton fails with it once with the
+        finite-difference matrix.  No finite-difference
         refreshes while the constant matrix converges; it converges to the same tolerance,
         so the trajectories agree with the reference to the Newton tolerance, not to
         round-off, and the counters differ.  (Keeping the factorization across steps, as

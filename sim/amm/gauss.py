@@ -5,8 +5,9 @@
 the extrapolated collocation polynomial, the same simplified Newton with the iteration
 matrix ``I (x) M + h^2 A^2 (x) dr/dq + h A (x) dr/dq'`` from one-sided differences, kept
 across steps and refreshed by the same rule, the same convergence tests -- inside one numba
-function.  The factorization and the solves are :mod:`sim.amm.linalg`'s, not LAPACK's, so
-the two loops agree to the Newton tolerance rather than to round-off (a borderline
+function.  The factorization and the solves are :mod:`sim.amm.linalg`'s, not LAPACK's, and the
+products are loops, not BLAS calls, so the two loops agree to the Newton tolerance rather than
+to round-off (a borderline
 convergence test may then fall the other way and the counters differ by an iteration).
 
 The loop covers what the model holds as arrays (elasticity, damping, gravity,

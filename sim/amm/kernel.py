@@ -1,8 +1,8 @@
 """Hot path of the assumed-modes chain: mass matrix and forces from precomputed modal integrals.
 
 Pure functions of the state and of the model's arrays.  The entry points (``mass_force``,
-``accel``, ``frames``, ``potential``, ``monitors``) are written in numpy style so that numba
-compiles them (``backend="numba"``, a few microseconds a call, less inside a compiled loop)
+``frames``, ``potential``, ``monitors``; ``accel`` is two compiled calls) are written in numpy
+style so that numba compiles them (``backend="numba"``, a few microseconds a call, less inside a compiled loop)
 and the same source runs as Python (``.py_func``, ``backend="numpy"``, for the benchmark and
 for debugging).  The per-link helpers they call (``_link_terms``, ``_project``) are compiled
 under either backend and spell their small products as loops: at these sizes (vectors of N,

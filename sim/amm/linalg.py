@@ -75,7 +75,7 @@ def announce_compile(dispatcher, what: str, stream=None) -> bool:
     return True
 
 
-@njit_cached
+@njit_inline
 def lu_factor(A, piv):
     """``A <- L U`` (unit lower L below the diagonal) with row pivots ``piv``, in place;
     False for an exactly singular matrix."""
@@ -103,7 +103,7 @@ def lu_factor(A, piv):
     return True
 
 
-@njit_cached
+@njit_inline
 def lu_solve_factored(LU, piv, b):
     """``b <- A^-1 b`` from :func:`lu_factor`'s ``LU, piv``, in place."""
     n = b.size
@@ -123,7 +123,7 @@ def lu_solve_factored(LU, piv, b):
             b[r] -= bj * LU[r, j]
 
 
-@njit_cached
+@njit_inline
 def lu_solve(A, b):
     """``b <- A^-1 b``, overwriting ``A`` with its factors; False (and garbage) for an
     exactly singular matrix, where LAPACK reports a zero pivot."""
@@ -154,7 +154,7 @@ def solve(A, b):
     return x
 
 
-@njit_cached
+@njit_inline
 def blas_mv(A, x, y, ab):
     """``y <- A @ x`` by BLAS dgemv, exactly as numba's ``A @ x`` computes it (C-ordered ``A``
     as the transpose of a column-major one); ``ab`` holds ``(1.0, 0.0)`` (alpha, beta)."""
@@ -163,7 +163,7 @@ def blas_mv(A, x, y, ab):
             y.ctypes)
 
 
-@njit_cached
+@njit_inline
 def lapack_solve(A, B, b, work, ipiv):
     """``b <- (A + B)^-1 b`` by LAPACK dgesv on a column-major copy of ``A + B`` in ``work``
     (n * n), as numba's ``np.linalg.solve(A + B, b)`` does it (the same factorization, the

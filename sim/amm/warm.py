@@ -24,7 +24,10 @@ def warm_cache(methods=WARM_METHODS, stiffening=(False,)) -> dict:
     for method in methods:
         for stiff in stiffening:
             t = time.perf_counter()
-            simulate(chain, modes=2, duration=0.01, step=1e-3, integrator=method,
-                     stiffening=stiff, dt_out=1e-3)
+            # generalized-alpha: both Newton variants (one compiled loop each)
+            for newton in (("reference", "modified") if method == "generalized-alpha"
+                           else ("reference",)):
+                simulate(chain, modes=2, duration=0.01, step=1e-3, integrator=method,
+                         stiffening=stiff, dt_out=1e-3, newton=newton)
             out[f"{method}{' stiffened' if stiff else ''}"] = time.perf_counter() - t
     return out
