@@ -17,6 +17,9 @@ try:  # numba is a dependency; the guard only keeps the module importable while 
     # error_model="numpy": a float division by zero gives inf (checked where it matters)
     # instead of raising, which spares every division a branch and some compile time
     njit_cached = numba.njit(cache=True, nogil=True, error_model="numpy")
+    # small helpers inlined into their callers at numba's IR level: no library of their own to
+    # optimize, generate and link at the first compilation
+    njit_inline = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 except ImportError:  # pragma: no cover
     numba = None
 
@@ -24,7 +27,26 @@ except ImportError:  # pragma: no cover
         f.py_func = f
         return f
 
+    njit_inline = njit_cached
+
 LinAlgError = np.linalg.LinAlgError
+
+if numba is not None:
+    from numba import types as _t
+    from numba.np.linalg import F_INT_nbtype as _F_INT, F_INT_nptype as LAPACK_INT
+    # numba's own BLAS/LAPACK entry points (scipy's cython_blas/cython_lapack behind them), as
+    # numba's ``A @ x`` and ``np.linalg.solve`` call them, without their copies, checks and
+    # result arrays: the same arithmetic, a fraction of the compile time and call overhead
+    _xgesv = _t.ExternalFunction("numba_xgesv", _t.intc(
+        _t.char, _t.intp, _t.intp, _t.CPointer(_t.float64), _t.intp, _t.CPointer(_F_INT),
+        _t.CPointer(_t.float64), _t.intp))
+    _xxgemv = _t.ExternalFunction("numba_xxgemv", _t.intc(
+        _t.char, _t.char, _t.intp, _t.intp, _t.voidptr, _t.voidptr, _t.intp, _t.voidptr,
+        _t.voidptr, _t.voidptr))
+else:  # pragma: no cover
+    LAPACK_INT = np.int32
+_KIND_D = ord("d")
+_TRANS = ord("t")
 _ANNOUNCED = set()
 
 
@@ -48,12 +70,12 @@ def announce_compile(dispatcher, what: str, stream=None) -> bool:
     _ANNOUNCED.add(what)
     where = os.environ.get("NUMBA_CACHE_DIR") or "__pycache__ beside the sources"
     print(f"flexchain: compiling the native model's {what} with numba; this happens once "
-          f"(about half a minute on 2 cores), later runs load it from the cache ({where})",
+          f"(10-20 s on 2 cores), later runs load it from the cache ({where})",
           file=stream if stream is not None else sys.stderr, flush=True)
     return True
 
 
-@njit_cached
+@njit_inline
 def lu_factor(A, piv):
     """``A <- L U`` (unit lower L below the diagonal) with row pivots ``piv``, in place;
     False for an exactly singular matrix."""
@@ -81,7 +103,7 @@ def lu_factor(A, piv):
     return True
 
 
-@njit_cached
+@njit_inline
 def lu_solve_factored(LU, piv, b):
     """``b <- A^-1 b`` from :func:`lu_factor`'s ``LU, piv``, in place."""
     n = b.size
@@ -101,7 +123,7 @@ def lu_solve_factored(LU, piv, b):
             b[r] -= bj * LU[r, j]
 
 
-@njit_cached
+@njit_inline
 def lu_solve(A, b):
     """``b <- A^-1 b``, overwriting ``A`` with its factors; False (and garbage) for an
     exactly singular matrix, where LAPACK reports a zero pivot."""
@@ -113,13 +135,42 @@ def lu_solve(A, b):
 
 
 @njit_cached
-def solve(A, b):
-    """``A^-1 b`` as ``np.linalg.solve`` answers it for the kernel (a new array; A and b
-    untouched), raising ``LinAlgError`` with numpy's messages for a non-finite or singular
-    matrix; in place and about a tenth of numba's LAPACK binding to compile."""
+def solve_into(A, b):
+    """``b <- A^-1 b``, overwriting ``A`` with its factors, raising ``LinAlgError`` with
+    numpy's messages for a non-finite or singular matrix."""
     if not (np.isfinite(np.sum(A)) and np.isfinite(np.sum(b))):
         raise LinAlgError("Array must not contain infs or NaNs.")
-    x = b.copy()
-    if not lu_solve(A.copy(), x):
+    if not lu_solve(A, b):
         raise LinAlgError("Matrix is singular to machine precision.")
+
+
+@njit_cached
+def solve(A, b):
+    """``A^-1 b`` as ``np.linalg.solve`` answers it for the kernel (a new array; A and b
+    untouched; :func:`solve_into`'s errors); about a tenth of numba's LAPACK binding to
+    compile."""
+    x = b.copy()
+    solve_into(A.copy(), x)
     return x
+
+
+@njit_inline
+def blas_mv(A, x, y, ab):
+    """``y <- A @ x`` by BLAS dgemv, exactly as numba's ``A @ x`` computes it (C-ordered ``A``
+    as the transpose of a column-major one); ``ab`` holds ``(1.0, 0.0)`` (alpha, beta)."""
+    rows, cols = A.shape
+    _xxgemv(_KIND_D, _TRANS, cols, rows, ab.ctypes, A.ctypes, cols, x.ctypes, ab[1:].ctypes,
+            y.ctypes)
+
+
+@njit_inline
+def lapack_solve(A, B, b, work, ipiv):
+    """``b <- (A + B)^-1 b`` by LAPACK dgesv on a column-major copy of ``A + B`` in ``work``
+    (n * n), as numba's ``np.linalg.solve(A + B, b)`` does it (the same factorization, the
+    same round-off); ``ipiv`` (n, :data:`LAPACK_INT`).  False for an exactly singular
+    matrix."""
+    n = b.size
+    for c in range(n):
+        for r in range(n):
+            work[c * n + r] = A[r, c] + B[r, c]
+    return _xgesv(_KIND_D, n, 1, work.ctypes, n, ipiv.ctypes, b.ctypes, n) == 0
