@@ -63,6 +63,10 @@ from flexchain.truth.chain import Chain, Link
 from flexchain.truth.expressions import PF, PP, sech
 
 FAMILIES = ("clamped-free", "pinned-free", "mass-augmented", "free-free")
+#: Link 1's family with the base in its root boundary condition (:func:`hub_modes`).
+HUB = "hub"
+#: Every name a basis spec may hold: the families and ``"hub"``.
+BASIS_NAMES = FAMILIES + (HUB,)
 
 # Brent's method tolerance: the smallest scipy's brentq allows, i.e. round-off of beta L.
 _RTOL = 4.0 * np.finfo(float).eps
@@ -289,6 +293,9 @@ class LinkModes:
         The family's own natural frequencies (rad/s), ``lam^2 sqrt(EI / (rho L^4))``.
     coef : ndarray (N, 4)
         Mass-normalised coefficients on ``{cos xi, sin xi, exp(-xi), exp(-(lam - xi))}``.
+    root_stiffness, root_inertia : float
+        The hub family's root spring k (N m/rad, ``inf`` clamped) and hub inertia J (kg m^2)
+        (:func:`hub_modes`); 0 for the other families.
     """
 
     family: str
@@ -297,6 +304,8 @@ class LinkModes:
     lam: np.ndarray
     omega: np.ndarray
     coef: np.ndarray
+    root_stiffness: float = 0.0
+    root_inertia: float = 0.0
 
     @property
     def n_modes(self) -> int:
@@ -372,6 +381,151 @@ def link_modes(family: str, link: Link, n_modes: int, tip_mass: float = 0.0) -> 
     omega = lam ** 2 * math.sqrt(link.EI / (link.rho * link.length ** 4))
     return LinkModes(family=family, link=link, tip_mass=tip_mass, lam=lam, omega=omega,
                      coef=coef)
+
+
+# -- the hub family: link 1 with the base in its root boundary condition ---------------------
+def _scaled_A(x, mu):
+    """Clamped root, tip mass: ``(1 + cos x cosh x - mu x PF(x)) / cosh x``."""
+    return np.cos(x) + sech(x) - mu * x * PF(x, scaled=True)
+
+
+def _scaled_B(x, mu):
+    """Pinned root, tip mass: ``(PF(x) + 2 mu x PP(x)) / cosh x``."""
+    return PF(x, scaled=True) + 2.0 * mu * x * PP(x, scaled=True)
+
+
+def hub_function(x, stiffness: float, inertia: float, mass_ratio: float = 0.0):
+    """The hub family's frequency equation at ``x = beta L``, divided by ``cosh x``.
+
+    ``c(x) A(x) - x B(x)`` with ``c = kappa - j x^4`` the root's dynamic rotational stiffness
+    (``kappa = k L / EI``, ``j = J / (rho L^3)``), ``A`` the clamped-mass and ``B`` the
+    pinned-mass functions (``A`` alone at ``kappa = inf``).
+
+    Parameters
+    ----------
+    x : array_like
+        beta L >= 0.
+    stiffness, inertia : float
+        kappa (inf: clamped) and j, nondimensional.
+    mass_ratio : float
+        ``mu = m / (rho L)`` of the tip mass.
+    """
+    x = np.asarray(x, dtype=float)
+    A = _scaled_A(x, mass_ratio)
+    if math.isinf(stiffness):
+        return A
+    return (stiffness - inertia * x ** 4) * A - x * _scaled_B(x, mass_ratio)
+
+
+def hub_roots(n_modes: int, stiffness: float, inertia: float,
+              mass_ratio: float = 0.0) -> np.ndarray:
+    """The first ``n_modes`` elastic roots of the hub family, ascending, to round-off.
+
+    Brackets by Rayleigh's theorems rather than by the function's shape.  The clamped-mass
+    roots ``a_j`` (``kappa = inf``) fall monotonically with mu from the clamped-free root
+    ``c_j`` (mu = 0) to the clamped-pinned root ``p_{j-1}`` (mu = inf; ``p_0 = 0``, ``p_j`` the
+    roots of ``tan x = tanh x``), and these intervals are disjoint (``p_{j-1} < c_j < p_j``,
+    ``c_j`` in ``((j - 1) pi, j pi)``, ``p_j`` in ``(j pi, (j + 1/2) pi)``): ``a_j`` is the
+    only root in ``[p_{j-1}, c_j]``.  Fixing the root rotation is one constraint on the hub
+    system, so its roots interlace, ``r_j <= a_j <= r_{j+1}``, and ``r_j`` is the only root
+    in ``[a_{j-1}, a_j]`` (``a_0 = 0``); ``r_1 = 0`` is the rigid rotation when kappa = 0,
+    and the elastic roots are then ``r_2, r_3, ...``.  No bracket end is a root
+    (``F(a_j) = -a_j B(a_j) != 0``, ``F(0) = 2 kappa``), and the sign change is checked.
+    """
+    n_modes = _check_n_modes(n_modes)
+    mu = float(mass_ratio)
+    c = family_roots("clamped-free", n_modes + 1)
+    p = np.concatenate([[0.0], family_roots("pinned-free", n_modes)])
+    a = c.copy()
+    if mu > 0.0:
+        for j in range(n_modes + 1):
+            fA = lambda x: float(_scaled_A(x, mu))  # noqa: E731
+            # A(c_j) = -mu c_j PF(c_j) up to the round-off of cos + sech: a mass so small
+            # that it rounds to the wrong sign leaves the root at c_j to round-off
+            if fA(c[j]) * fA(p[j]) < 0.0:
+                a[j] = brent_root(fA, p[j], c[j])
+    if math.isinf(stiffness):
+        return a[:n_modes]
+    lo = np.concatenate([[0.0], a])
+
+    def f(x):
+        return float(hub_function(x, stiffness, inertia, mu))
+
+    first = 1 if stiffness == 0.0 else 0
+    out = np.empty(n_modes)
+    for j in range(n_modes):
+        xa, xb = lo[j + first], a[j + first]
+        if f(xa) * f(xb) > 0:  # only a degenerate hub could give a double root: say so
+            raise RuntimeError(f"hub_roots: no sign change in [{xa}, {xb}] (root {j + 1})")
+        out[j] = brent_root(f, xa, xb)
+    return out
+
+
+def _null_coefficients(lam: float, kappa: float, j: float, mu: float) -> np.ndarray:
+    """The hub family's shape at root ``lam`` on the four-function basis: the null vector of
+    its four boundary rows (each scaled to unit norm; SVD, accurate to round-off)."""
+
+    def row(xi, d):
+        c, s = math.cos(xi), math.sin(xi)
+        trig = ((c, s), (-s, c), (-c, -s), (s, -c))[d]
+        return np.array([trig[0], trig[1], (-1.0) ** d * math.exp(-xi), math.exp(-(lam - xi))])
+
+    if math.isinf(kappa):
+        root = row(0.0, 1)
+    else:
+        root = lam * row(0.0, 2) - (kappa - j * lam ** 4) * row(0.0, 1)
+    R = np.array([row(0.0, 0), root, row(lam, 2), row(lam, 3) + mu * lam * row(lam, 0)])
+    R /= np.linalg.norm(R, axis=1)[:, None]
+    return np.linalg.svd(R)[2][-1]
+
+
+def hub_modes(link: Link, n_modes: int, stiffness: float = math.inf, inertia: float = 0.0,
+              tip_mass: float = 0.0) -> LinkModes:
+    """Link 1's modes with the base in the root boundary condition: the hub family.
+
+    ``w(0) = 0``, ``EI w''(0) = (k - J omega^2) w'(0)`` (a hub of inertia J on a spring k to
+    ground; ``k = inf`` is the clamped root, ``w'(0) = 0``), ``w''(L) = 0`` and a tip mass m,
+    ``EI w'''(L) = -m omega^2 w(L)``.  For one link these are the exact modes of the link on
+    its hub; k = J = m = 0 gives pinned-free, k = inf and m = 0 clamped-free.  Normalised with
+    the hub and the tip mass, ``int rho phi_i phi_j + m phi_i(L) phi_j(L) + J phi_i'(0)
+    phi_j'(0) = delta_ij``, signed ``phi_j(L) > 0``; ``omega`` are the hub system's own
+    frequencies.
+
+    Parameters
+    ----------
+    link : Link
+    n_modes : int
+    stiffness : float
+        k >= 0 (N m/rad), ``inf`` for a clamped root.
+    inertia : float
+        J >= 0 (kg m^2).
+    tip_mass : float
+        m >= 0 (kg), the augmentation mass (the mass outboard of link 1).
+    """
+    n_modes = _check_n_modes(n_modes)
+    if not isinstance(link, Link):
+        raise ValueError(f"link must be a Link, got {type(link).__name__}")
+    for name, v, inf_ok in (("hub stiffness", stiffness, True), ("hub inertia", inertia, False),
+                            ("tip_mass", tip_mass, False)):
+        if not isinstance(v, (int, float, np.floating)) or math.isnan(v) or v < 0 or \
+                (math.isinf(v) and not inf_ok):
+            raise ValueError(f"{name} must be a number >= 0{' (inf allowed)' if inf_ok else ''}, "
+                             f"got {v!r}")
+    L, EI, rho = link.length, link.EI, link.rho
+    kappa = float(stiffness) * L / EI
+    jj = float(inertia) / (rho * L ** 3)
+    mu = float(tip_mass) / link.mass
+    lam = hub_roots(n_modes, kappa, jj, mu)
+    coef = np.array([_null_coefficients(v, kappa, jj, mu) for v in lam])
+    s, w = gauss_legendre(1.0, quadrature_points(lam[-1]))
+    phi = _shapes(lam, coef, s, 0)
+    phi_tip = _shapes(lam, coef, np.ones(1), 0)[0]
+    slope0 = 0.0 if math.isinf(kappa) else _shapes(lam, coef, np.zeros(1), 1)[0] / L
+    norm2 = link.mass * (w @ phi ** 2) + tip_mass * phi_tip ** 2 + inertia * slope0 ** 2
+    coef = coef * (np.sign(phi_tip) / np.sqrt(norm2))[:, None]
+    omega = lam ** 2 * math.sqrt(EI / (rho * L ** 4))
+    return LinkModes(family=HUB, link=link, tip_mass=float(tip_mass), lam=lam, omega=omega,
+                     coef=coef, root_stiffness=float(stiffness), root_inertia=float(inertia))
 
 
 def joint_shapes(modes: LinkModes, x, derivative: int = 0) -> np.ndarray:
