@@ -671,8 +671,9 @@ def parse_basis(basis, n_links: int) -> tuple[str, ...]:
             raise ValueError(f"basis must be a family name or a comma-separated list of "
                              f"families, got {basis!r}") from None
     for b in names:
-        if b not in FAMILIES:
-            raise ValueError(f"basis: unknown family {b!r}; the families are {', '.join(FAMILIES)}")
+        if b not in BASIS_NAMES:
+            raise ValueError(f"basis: unknown family {b!r}; the families are "
+                             f"{', '.join(BASIS_NAMES)}")
     if len(names) == 1:
         names = names * n_links
     if len(names) != n_links:
@@ -697,7 +698,11 @@ def link_bases(chain: Chain, basis="mass-augmented", n_modes=5) -> tuple[LinkMod
 
     A ``mass-augmented`` entry for link i carries the mass outboard of it,
     ``chain.outboard_mass(i)`` (the payload included), the paper's guideline; where that is
-    zero (the last link without payload) the link gets plain pinned-free modes.
+    zero (the last link without payload) the link gets plain pinned-free modes.  ``hub`` gives
+    link 1 the base (its hub spring and inertia, or the clamp) in its root condition and the
+    outboard mass at its tip (:func:`hub_modes`); on an inner link it means mass-augmented.
+    At a clamped base link 1 needs zero root slope: a family other than clamped-free or hub
+    becomes hub (for mass-augmented) or clamped-free (the others).
 
     Parameters
     ----------
@@ -707,10 +712,24 @@ def link_bases(chain: Chain, basis="mass-augmented", n_modes=5) -> tuple[LinkMod
     n_modes : int or sequence of int
         Modes per link (one count for all, or one per link).
     """
-    families = parse_basis(basis, chain.n)
+    families = list(parse_basis(basis, chain.n))
     counts = _modes_per_link(n_modes, chain.n)
+    clamped = chain.inboard == "clamped" or chain.hub.locked
+    if clamped and families[0] not in ("clamped-free", HUB):
+        # a clamped root needs zero root slope, so that link 1's frame is the root tangent
+        # and theta_1 = 0 exactly: the hub family at k = inf, with the outboard mass
+        # (mass-augmented) or without it (pinned-free, free-free)
+        families[0] = HUB if families[0] == "mass-augmented" else "clamped-free"
     out = []
     for i, (fam, lk, N) in enumerate(zip(families, chain.links, counts)):
+        if fam == HUB and i == 0:
+            # a finite hub spring stays on theta_1 (:mod:`sim.amm.linear`): in the root
+            # condition it would make the family complete without theta_1's shape x
+            out.append(hub_modes(lk, N, math.inf if clamped else 0.0, chain.hub.J,
+                                 tip_mass=chain.outboard_mass(0)))
+            continue
+        if fam == HUB:  # an inner link's root is a joint, not the base
+            fam = "mass-augmented"
         m = chain.outboard_mass(i) if fam == "mass-augmented" else 0.0
         out.append(link_modes("pinned-free" if fam == "mass-augmented" and m == 0.0 else fam,
                               lk, N, tip_mass=m))

@@ -9,7 +9,7 @@ import numpy as np
 from flexchain.sim.base import Model, register
 from flexchain.sim.integrators import METHOD_NAMES
 from flexchain.sim.modal import ModalResult
-from flexchain.sim.modes import FAMILIES
+from flexchain.sim.modes import BASIS_NAMES as FAMILIES
 from flexchain.sim.spinning import SPIN_RATE, refuse_spin_in_run
 from flexchain.sim.options import InitialState, OptionError, Options, RunSpec, option
 from flexchain.truth.chain import Chain
@@ -86,15 +86,11 @@ class AssumedModes(Model):
         return f"{cls.name} {options.get('basis', AmmOptions.basis)}"
 
     def check_chain(self, chain: Chain) -> None:
-        from flexchain.sim.amm.linear import locked_joint
-        if chain.ends != "pinned-free":
-            raise OptionError("ends", f"must be pinned-free for the amm model (its joint angles "
-                              f"are its rigid coordinates); got {chain.ends}")
-        locked = locked_joint(chain)
-        if locked:
-            raise OptionError(locked, "k = inf (a locked joint or clamped base) is not "
-                              "represented by the amm model (its rigid coordinates are the "
-                              "joint angles); give a finite k")
+        from flexchain.sim.amm.linear import ENDS
+        if chain.ends not in ENDS:
+            raise OptionError("ends", f"must be one of {', '.join(ENDS)} for the amm model (its "
+                              f"rigid coordinates are the joint angles from a pinned or clamped "
+                              f"base); got {chain.ends}")
         n_fam = len(self.options.basis.split(","))
         if n_fam not in (1, chain.n):
             raise OptionError("basis", f"must name one family or one per link ({chain.n}); "

@@ -55,7 +55,8 @@ def enriched(modes: LinkModes) -> EnrichedModes:
     extra = [_rayleigh(modes.link, p) for p in POWERS]
     return EnrichedModes(family=modes.family, link=modes.link, tip_mass=modes.tip_mass,
                          lam=modes.lam, omega=np.concatenate([modes.omega, extra]),
-                         coef=modes.coef)
+                         coef=modes.coef, root_stiffness=modes.root_stiffness,
+                         root_inertia=modes.root_inertia)
 
 
 def moment_joints(chain: Chain) -> np.ndarray:
@@ -71,4 +72,10 @@ def chain_bases(chain: Chain, basis="mass-augmented", n_modes=5) -> tuple[LinkMo
     hub inertia enriched (:func:`enriched`); moment-free chains get the plain families."""
     bases = link_bases(chain, basis, n_modes)
     mj = moment_joints(chain)
+    # the hub family holds the base's moment in its root condition, a clamped root needs none
+    # (the hub family's high modes, w''(0) = -J omega^2 w'(0), are clamped-like: with J > 0
+    # x^2 is nearly in their span, and the enriched mass matrix turns singular)
+    mj[0] &= not (bases[0].family == "hub" and chain.hub.J > 0.0 or chain.hub.locked)
+    # a pinned tip carries a shear reaction that the free-tip families lack: x^3 holds it
+    mj[chain.n] = chain.outboard == "pinned"
     return tuple(enriched(m) if (mj[i] or mj[i + 1]) else m for i, m in enumerate(bases))

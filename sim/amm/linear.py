@@ -32,8 +32,8 @@ rotation ``b_i . q`` at joint i (``theta_i + w_i'(0) - w_{i-1}'(L)``, :func:`inp
 is the base, its spring the hub's, to ground), adding ``B^T diag(k) B`` to K; a hub inertia
 J_i turns with link i's root, at the absolute rotation ``c_i . q = Theta_i + w_i'(0)``, adding
 ``J_i c_i c_i^T`` to M; a joint mass is a point mass at link i's origin, which the outboard
-masses ``mu`` already hold (:meth:`Chain.outboard_mass`).  Locked joints and a clamped base are
-not represented (their natural basis would be the clamped-free family): they are refused.
+masses ``mu`` already hold (:meth:`Chain.outboard_mass`).  A clamped base, locked joints and a
+pinned outboard end are constant linear constraints, eliminated (:mod:`.constraints`).
 
 Mass and stiffness are pure functions of the chain and the per-link
 :class:`sim.modes.ModalIntegrals`, so a nonlinear model's Jacobian at rest can be checked
@@ -47,6 +47,7 @@ import numpy as np
 from scipy.linalg import eigh
 
 from flexchain.sim.modal import LinearSystem, ModalResult, split_rigid
+from flexchain.sim.amm.constraints import chain_elimination, expected_zero_modes
 from flexchain.sim.amm.joints import chain_bases
 from flexchain.sim.modes import (ModalIntegrals, coordinate_offsets, joint_shapes,
                                  modal_integrals)
@@ -58,17 +59,18 @@ MODEL = "amm"
 SHAPE_POINTS = 21
 
 
+#: Ends the amm represents: a pinned or clamped base (the joint angles, or all but theta_1,
+#: are its rigid coordinates); a pinned tip only in the linear model (:mod:`.constraints`).
+ENDS = ("pinned-free", "clamped-free", "clamped-pinned")
+
+
 def _check_chain(chain) -> Chain:
     if not isinstance(chain, Chain):
         raise ValueError(f"chain must be a Chain, got {type(chain).__name__}")
-    if chain.ends != "pinned-free":
-        raise ValueError(f"ends must be pinned-free for the assumed-modes model (the joint angles "
-                         f"are its rigid coordinates), got {chain.ends!r}")
-    locked = locked_joint(chain)
-    if locked:
-        raise OptionError(locked, "k = inf (a locked joint or clamped base) is not represented "
-                          "by the assumed-modes model (its rigid coordinates are the joint "
-                          "angles); give a finite k")
+    if chain.ends not in ENDS:
+        raise OptionError("ends", f"must be one of {', '.join(ENDS)} for the assumed-modes "
+                          f"model (its rigid coordinates are the joint angles from a pinned or "
+                          f"clamped base), got {chain.ends}")
     return chain
 
 
@@ -82,16 +84,19 @@ def locked_joint(chain: Chain) -> str | None:
 
 
 def joint_parameters(chain: Chain):
-    """Per joint 1..n (joint 1 the base): spring k, hub inertia J, spring rest angle (the
-    chain's reference angles, 0 at the base), each (n,)."""
+    """Per joint 1..n (joint 1 the base): spring k (0 where locked: the lock is a constraint,
+    :mod:`.constraints`), hub inertia J, spring rest angle (the chain's reference angles, 0 at
+    the base), each (n,)."""
     k = np.array([chain.hub.k] + [j.k for j in chain.joints], dtype=float)
+    k[np.isinf(k)] = 0.0  # a locked joint or clamped base is a constraint (.constraints)
     J = np.array([chain.hub.J] + [j.J for j in chain.joints], dtype=float)
     rest = np.array((0.0,) + tuple(chain.theta), dtype=float)
     return k, J, rest
 
 
 def free_pins(chain: Chain) -> int:
-    """Zero-frequency modes of a pinned-free chain: its joints without a spring."""
+    """Zero-frequency modes of a pinned-free chain without locked joints: its joints without a
+    spring (:func:`.constraints.expected_zero_modes` counts them under constraints)."""
     return int(np.sum(joint_parameters(chain)[0] == 0.0))
 
 
@@ -236,14 +241,32 @@ def linear_system(chain: Chain, basis="mass-augmented", n_modes=5) -> LinearSyst
         block[:, off[i] + 1:off[i + 1]] = joint_shapes(m, x, 0)
         pts.append(np.column_stack([np.full(x.size, i + 1.0), x]))
         rows.append(block)
+    T = chain_elimination(chain, integrals)  # deviations from the reference: q = T r
+    T, kept = T.T, T.free
     return LinearSystem(
         chain=chain, model=MODEL, settings={"basis": [m.family for m in bases],
                                             "modes": [m.n_modes for m in bases]},
-        M=mass_matrix(chain, integrals), K=stiffness_matrix(chain, integrals),
-        B=input_map(chain, integrals).T, C=np.vstack([tip_map(chain, integrals), C_theta]),
-        coordinates=tuple(names), inputs=tuple(f"tau{i + 1}" for i in range(chain.n)),
+        M=T.T @ mass_matrix(chain, integrals) @ T, K=T.T @ stiffness_matrix(chain, integrals) @ T,
+        B=T.T @ input_map(chain, integrals).T,
+        C=np.vstack([tip_map(chain, integrals), C_theta]) @ T,
+        coordinates=tuple(names[i] for i in kept),
+        inputs=tuple(f"tau{i + 1}" for i in range(chain.n)),
         outputs=("tip_x", "tip_y") + tuple(f"theta{i + 1}" for i in range(chain.n)),
-        points=np.vstack(pts), deflection=np.vstack(rows))
+        points=np.vstack(pts), deflection=np.vstack(rows) @ T)
+
+
+def _eigenvalues(K, M, rtol: float = 1e-13):
+    """``(omega^2, dropped)`` of ``K x = omega^2 M x``.  Where ``M`` is singular to round-off
+    (a clamped link's enrichment ``x^2, x^3`` is nearly in the span of its many modes) the
+    problem is solved on M's range, the directions below ``rtol`` of its largest eigenvalue
+    dropped: they carry no kinetic energy and change no frequency beyond round-off."""
+    try:
+        return eigh(K, M, eigvals_only=True), 0
+    except np.linalg.LinAlgError:
+        mu, V = np.linalg.eigh(M)
+        keep = mu > rtol * mu[-1]
+        W = V[:, keep] / np.sqrt(mu[keep])
+        return np.linalg.eigvalsh(W.T @ K @ W), int(np.sum(~keep))
 
 
 def linearize(chain: Chain, basis="mass-augmented", n_modes=5) -> ModalResult:
@@ -275,15 +298,20 @@ def linearize(chain: Chain, basis="mass-augmented", n_modes=5) -> ModalResult:
     integrals = tuple(modal_integrals(m) for m in bases)
     M = mass_matrix(chain, integrals)
     K = stiffness_matrix(chain, integrals)
+    elim = chain_elimination(chain, integrals)
+    M, K = elim.T.T @ M @ elim.T, elim.T.T @ K @ elim.T
     t1 = time.perf_counter()
-    w2 = eigh(K, M, eigvals_only=True)
+    w2, dropped = _eigenvalues(K, M)
     freqs, zero = split_rigid(w2)
     cond = float(np.linalg.cond(M))
     t2 = time.perf_counter()
     settings = {"basis_spec": basis if isinstance(basis, str) else ",".join(basis),
                 "basis": [m.family for m in bases],
                 "augmentation_mass": [m.tip_mass for m in bases],
-                "modes": [m.n_modes for m in bases], "coordinates": int(M.shape[0])}
+                "modes": [m.n_modes for m in bases], "coordinates": int(M.shape[0]),
+                "constraints": list(elim.rows), "redundant_directions": dropped}
     return ModalResult(chain=chain, model=MODEL, settings=settings, frequencies=freqs,
-                       zero_modes=zero, expected_zero_modes=free_pins(chain), mass_condition=cond,
+                       zero_modes=zero,
+                       expected_zero_modes=expected_zero_modes(chain, integrals, elim),
+                       mass_condition=cond,
                        wall_s={"build": t1 - t0, "solve": t2 - t1})
