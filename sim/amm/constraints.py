@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flexchain.sim.integrators import SecondOrderProblem
 from flexchain.sim.modes import coordinate_offsets
 from flexchain.truth.chain import Chain
 
@@ -79,7 +80,11 @@ def constraint_rows(chain: Chain, integrals):
     off = coordinate_offsets(integrals)
     rows, vals, names, prefer = [], [], [], []
     if base_clamped(chain):
-        rows.append(root_rotation_map(chain, integrals)[0])
+        row = root_rotation_map(chain, integrals)[0]
+        if integrals[0].modes.family in ("clamped-free", "hub"):
+            row = np.zeros_like(row)  # zero root slope by construction (1e-17 in round-off)
+            row[off[0]] = 1.0
+        rows.append(row)
         vals.append(0.0)
         names.append("base")
         prefer.append(int(off[0]))
@@ -165,3 +170,66 @@ def expected_zero_modes(chain: Chain, integrals, elim: Elimination | None = None
     s = np.linalg.svd(sub, compute_uv=False)
     rank = int(np.sum(s > RANK_TOL * max(1.0, s.max())))
     return len(rigid) - rank
+
+
+class ReducedProblem(SecondOrderProblem):
+    """An integrator's problem on the coordinates a constant :class:`Elimination` leaves:
+    ``q = q_p + T r``, ``q' = T r'`` (T is constant, so no velocity terms appear),
+    ``T^T M T r'' = T^T f``.
+
+    Parameters
+    ----------
+    inner : AMMProblem
+        The problem on the whole q (torques allowed; prescribed joints are not combined with
+        constraints).
+    elim : Elimination
+    """
+
+    def __init__(self, inner, elim: Elimination):
+        if inner.p_idx.size:
+            raise ValueError("prescribed: a driven joint cannot be combined with a clamped base "
+                             "or locked joints in the amm (drive a free joint of a pinned base)")
+        self.inner, self.elim, self.model = inner, elim, inner.model
+        self.nq, self.naux = int(elim.free.size), inner.naux
+        self.p_idx = inner.p_idx
+        self.prescribed, self.torque = inner.prescribed, inner.torque
+
+    def full_state(self, t, r, rd):
+        """(q, q', empty) of the whole chain."""
+        return self.elim.full(r), self.elim.T @ np.asarray(rd, dtype=float), np.zeros(0)
+
+    def mass_force(self, t, r, rd):
+        q, qd, _ = self.full_state(t, r, rd)
+        M, f = self.inner.mass_force(t, q, qd)
+        T = self.elim.T
+        return T.T @ M @ T, T.T @ f
+
+    def accel(self, t, r, rd):
+        return np.linalg.solve(*self.mass_force(t, r, rd))
+
+    def aux_rates(self, t, r, rd):
+        q, qd, _ = self.full_state(t, r, rd)
+        return self.inner.aux_rates(t, q, qd)
+
+    def generalized_torques(self, t, q, qd):
+        return self.inner.generalized_torques(t, q, qd)
+
+
+def check_constrained_start(chain: Chain, theta1, rates) -> None:
+    """A clamped base starts at theta_1 = 0 and at rest; a locked joint has no rigid rate.
+
+    The shared initial state (:func:`flexchain.sim.initial.initial_state`) is then projected
+    on the constraints (``q = q_p + T q[free]``); a start that violates them would be changed
+    silently, so it is refused."""
+    from flexchain.truth.checks import OptionError
+    r = np.zeros(chain.n) if rates is None else np.asarray(rates, dtype=float).ravel()
+    if base_clamped(chain):
+        if float(theta1) != 0.0:
+            raise OptionError("theta1", f"must be 0 at a clamped base (link 1's root does not "
+                                        f"turn), got {theta1!r}")
+        if r.size and r[0] != 0.0:
+            raise OptionError("rates", f"theta_1' must be 0 at a clamped base, got {r[0]!r}")
+    for i, jt in enumerate(chain.joints, start=1):
+        if jt.locked and r.size > i and r[i] != 0.0:
+            raise OptionError("rates", f"theta_{i + 1}' must be 0 at a locked joint, "
+                                       f"got {r[i]!r}")

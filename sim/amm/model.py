@@ -41,11 +41,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexchain.sim.amm import kernel as _k
+from flexchain.sim.amm.constraints import chain_elimination
 from flexchain.sim.amm.joints import chain_bases
 from flexchain.sim.initial import initial_state
 from flexchain.sim.modes import (LinkModes, coordinate_offsets, gauss_legendre, joint_shapes,
                                  link_bases, modal_integrals, quadrature_points)
 from flexchain.truth.chain import Chain
+from flexchain.truth.checks import OptionError
 
 BACKENDS = ("numba", "numpy")
 
@@ -161,9 +163,11 @@ class AMMModel:
                  modal_damping: float = 0.0, backend: str = "numba"):
         if not isinstance(chain, Chain):
             raise ValueError(f"chain must be a truth.chain.Chain, got {type(chain).__name__}")
-        if chain.ends != "pinned-free":
-            raise ValueError(f"ends must be pinned-free for the assumed-modes simulator (the "
-                             f"joint angles are its rigid coordinates), got {chain.ends!r}")
+        if chain.ends not in ("pinned-free", "clamped-free"):
+            raise OptionError("ends", f"must be pinned-free or clamped-free for the assumed-modes "
+                              f"simulator (the joint angles are its rigid coordinates; a pinned "
+                              f"tip is a nonlinear position constraint it does not carry), got "
+                              f"{chain.ends}")
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
         self.chain = chain
@@ -175,6 +179,9 @@ class AMMModel:
         self.foreshortening = (tuple(foreshortening(m) for m in self.link_modes)
                                if self.stiffening else None)
         self.offsets = coordinate_offsets(self.integrals)
+        #: A clamped base and locked joints, eliminated (:mod:`flexchain.sim.amm.constraints`):
+        #: ``q = q_p + T r``; the kernel's arrays stay those of the whole q.
+        self.elimination = chain_elimination(chain, self.integrals)
         self.nq = int(self.offsets[-1])
         self.theta_index = self.offsets[:-1].copy()
         self.eta_index = [np.arange(self.offsets[i] + 1, self.offsets[i + 1]) for i in range(n)]

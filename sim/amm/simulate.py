@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from flexchain.sim.amm.alpha import CompiledGeneralizedAlpha
+from flexchain.sim.amm.constraints import ReducedProblem, check_constrained_start
 from flexchain.sim.amm.dop853 import CompiledDOP853
 from flexchain.sim.amm.gauss import CompiledGaussLegendre
 from flexchain.sim.amm.model import AMMModel
@@ -98,17 +99,23 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
     if amplitude is None:
         amplitude = default_amplitude(chain)
     q0, qd0 = model.initial_coordinates(theta1, rates, amplitude)
+    elim = model.elimination
+    if not elim.trivial:  # a clamped base, locked joints: integrate the remaining coordinates
+        check_constrained_start(chain, theta1, rates)
+        problem = ReducedProblem(problem, elim)
+        q0, qd0 = elim.full(q0[elim.free]), elim.T @ qd0[elim.free]
     if problem.p_idx.size:
         th, thd, _ = problem.drive(0.0)
         q0[problem.p_idx], qd0[problem.p_idx] = th, thd
     if dt_out is None:
         dt_out = duration / 1000.0
-    F = problem.f_idx
+    F = problem.f_idx if elim.trivial else elim.free
     compilable = (backend == "numba" and problem.torque is None and problem.p_idx.size == 0
-                  and model.compiled_complete)
+                  and model.compiled_complete and elim.trivial)
     if loop == "compiled" and not compilable:
         raise ValueError("loop='compiled' needs backend='numba', no torque or prescribed "
-                         "callables, no hub inertias and no joint springs away from zero angles")
+                         "callables, no hub inertias, no joint springs away from zero angles, "
+                         "no clamped base and no locked joints")
     compiled = compilable and loop != "python"
     if newton != "reference" and not (compiled and integrator == "generalized-alpha"):
         raise ValueError(f"newton={newton!r} is an option of the compiled generalized-alpha "
@@ -136,6 +143,11 @@ def simulate(chain: Chain, *, basis="mass-augmented", modes: int = 5, duration: 
 
 def _history(model, problem, res, amplitude, theta1, rates, build_s, loop):
     nt = res.t.size
+    if isinstance(problem, ReducedProblem):
+        elim = problem.elim
+        res.q = elim.q_p + res.q @ elim.T.T
+        res.qd = res.qd @ elim.T.T
+        problem = problem.inner
     if problem.p_idx.size:
         q = np.empty((nt, model.nq))
         qd = np.empty((nt, model.nq))
