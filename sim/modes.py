@@ -461,22 +461,64 @@ def hub_roots(n_modes: int, stiffness: float, inertia: float,
     return out
 
 
-def _null_coefficients(lam: float, kappa: float, j: float, mu: float) -> np.ndarray:
-    """The hub family's shape at root ``lam`` on the four-function basis: the null vector of
-    its four boundary rows (each scaled to unit norm; SVD, accurate to round-off)."""
+def _boundary_row(lam: float, xi: float, d: int) -> np.ndarray:
+    """d-th xi-derivative of the four basis functions at xi (one row of a boundary system)."""
+    c, s = math.cos(xi), math.sin(xi)
+    trig = ((c, s), (-s, c), (-c, -s), (s, -c))[d]
+    return np.array([trig[0], trig[1], (-1.0) ** d * math.exp(-xi), math.exp(-(lam - xi))])
 
-    def row(xi, d):
-        c, s = math.cos(xi), math.sin(xi)
-        trig = ((c, s), (-s, c), (-c, -s), (s, -c))[d]
-        return np.array([trig[0], trig[1], (-1.0) ** d * math.exp(-xi), math.exp(-(lam - xi))])
 
-    if math.isinf(kappa):
-        root = row(0.0, 1)
-    else:
-        root = lam * row(0.0, 2) - (kappa - j * lam ** 4) * row(0.0, 1)
-    R = np.array([row(0.0, 0), root, row(lam, 2), row(lam, 3) + mu * lam * row(lam, 0)])
+def _null_vector(rows) -> np.ndarray:
+    """The null vector of four boundary rows, each scaled to unit norm (SVD: to round-off)."""
+    R = np.array(rows, dtype=float)
     R /= np.linalg.norm(R, axis=1)[:, None]
     return np.linalg.svd(R)[2][-1]
+
+
+#: Families of a link whose tip is pinned to ground (``w(L) = w''(L) = 0``), by root.
+PINNED_TIP = {"pinned": "pinned-pinned", "clamped": "clamped-pinned"}
+
+
+def pinned_tip_modes(link: Link, n_modes: int, root: str = "pinned") -> LinkModes:
+    """The last link's modes at a pinned outboard end: ``w(L) = w''(L) = 0``.
+
+    ``root="pinned"`` (w = w'' = 0): ``sin(j pi x / L)``, roots ``j pi``; ``root="clamped"``
+    (w = w' = 0, one clamped-pinned link): roots of ``tan x = tanh x``, bracketed as
+    pinned-free's.  The tip's reaction shear, which every free-tip family lacks, is then in
+    each shape, and the tip's pin is a constraint on the other coordinates only.
+    """
+    if root not in PINNED_TIP:
+        raise ValueError(f"root must be one of {', '.join(PINNED_TIP)}, got {root!r}")
+    n_modes = _check_n_modes(n_modes)
+    if not isinstance(link, Link):
+        raise ValueError(f"link must be a Link, got {type(link).__name__}")
+    if root == "pinned":
+        lam = math.pi * np.arange(1, n_modes + 1)
+        coef = np.zeros((n_modes, 4))
+        coef[:, 1] = 1.0
+    else:
+        lam = family_roots("pinned-free", n_modes)
+        coef = np.array([_null_vector([_boundary_row(v, 0.0, 0), _boundary_row(v, 0.0, 1),
+                                       _boundary_row(v, v, 0), _boundary_row(v, v, 2)])
+                         for v in lam])
+    s, w = gauss_legendre(1.0, quadrature_points(lam[-1]))
+    norm2 = link.mass * (w @ _shapes(lam, coef, s, 0) ** 2)
+    slope = _shapes(lam, coef, np.ones(1), 1)[0]
+    coef = coef * (np.sign(slope) / np.sqrt(norm2))[:, None]
+    omega = lam ** 2 * math.sqrt(link.EI / (link.rho * link.length ** 4))
+    return LinkModes(family=PINNED_TIP[root], link=link, tip_mass=0.0, lam=lam, omega=omega,
+                     coef=coef)
+
+
+def _null_coefficients(lam: float, kappa: float, j: float, mu: float) -> np.ndarray:
+    """The hub family's shape at root ``lam`` on the four-function basis: the null vector of
+    its four boundary rows."""
+    if math.isinf(kappa):
+        root = _boundary_row(lam, 0.0, 1)
+    else:
+        root = lam * _boundary_row(lam, 0.0, 2) - (kappa - j * lam ** 4) * _boundary_row(lam, 0.0, 1)
+    return _null_vector([_boundary_row(lam, 0.0, 0), root, _boundary_row(lam, lam, 2),
+                         _boundary_row(lam, lam, 3) + mu * lam * _boundary_row(lam, lam, 0)])
 
 
 def hub_modes(link: Link, n_modes: int, stiffness: float = math.inf, inertia: float = 0.0,
@@ -702,7 +744,8 @@ def link_bases(chain: Chain, basis="mass-augmented", n_modes=5) -> tuple[LinkMod
     link 1 the base (its hub spring and inertia, or the clamp) in its root condition and the
     outboard mass at its tip (:func:`hub_modes`); on an inner link it means mass-augmented.
     At a clamped base link 1 needs zero root slope: a family other than clamped-free or hub
-    becomes hub (for mass-augmented) or clamped-free (the others).
+    becomes hub (for mass-augmented) or clamped-free (the others).  At a pinned outboard end
+    the last link takes :func:`pinned_tip_modes` whatever its entry.
 
     Parameters
     ----------
@@ -725,11 +768,17 @@ def link_bases(chain: Chain, basis="mass-augmented", n_modes=5) -> tuple[LinkMod
         if fam == HUB and i == 0:
             # a finite hub spring stays on theta_1 (:mod:`sim.amm.linear`): in the root
             # condition it would make the family complete without theta_1's shape x
+            if chain.n == 1 and chain.outboard == "pinned":
+                out.append(pinned_tip_modes(lk, N, "clamped" if clamped else "pinned"))
+                continue
             out.append(hub_modes(lk, N, math.inf if clamped else 0.0, chain.hub.J,
                                  tip_mass=chain.outboard_mass(0)))
             continue
         if fam == HUB:  # an inner link's root is a joint, not the base
             fam = "mass-augmented"
+        if i == chain.n - 1 and chain.outboard == "pinned":
+            out.append(pinned_tip_modes(lk, N, "clamped" if clamped and i == 0 else "pinned"))
+            continue
         m = chain.outboard_mass(i) if fam == "mass-augmented" else 0.0
         out.append(link_modes("pinned-free" if fam == "mass-augmented" and m == 0.0 else fam,
                               lk, N, tip_mass=m))

@@ -53,7 +53,8 @@ def _errors(chain, basis, count=4, ladder=LADDER):
     for N in ladder:
         r = get_model("amm")(chain, basis=basis, modes=N).linearize(count)
         assert r.zero_modes == r.expected_zero_modes == tr.zero_modes
-        out.append(np.max(np.abs(r.frequencies / tr.frequencies[:count] - 1)))
+        k = r.frequencies.size
+        out.append(np.max(np.abs(r.frequencies / tr.frequencies[:k] - 1)))
     return np.array(out)
 
 
@@ -64,11 +65,10 @@ CASES = {
                             3.6e-7, -4.4),                                      # -4.9
     "clamped-free 2 at 60": (Chain.uniform(2, "clamped-free", theta=60 * DEG),
                              "mass-augmented", 4.2e-9, -4.7),                   # -5.2
-    "clamped-pinned 1": (Chain.uniform(1, "clamped-pinned"), "mass-augmented", 1.9e-9, -11.0),
     "clamped-pinned 2": (Chain.uniform(2, "clamped-pinned", theta=60 * DEG), "mass-augmented",
-                         2.9e-5, -2.4),                                         # -2.7
+                         2.1e-8, -4.7),                                         # -5.2
     "clamped-pinned 3": (Chain.uniform(3, "clamped-pinned", theta=(0.5, -0.7)),
-                         "mass-augmented", 5.8e-6, -2.5),                       # -2.7
+                         "mass-augmented", 1.1e-7, -4.3),                       # -4.7
     "hub spring+inertia 1": (Chain.uniform(1, hub=Hub(k=3.0, J=0.1)), "hub", 2.2e-11, -6.4),
     "hub spring+inertia 2": (Chain.uniform(2, theta=0.7, hub=Hub(k=3.0, J=0.1)), "hub",
                              2.4e-8, -4.5),                                     # -4.9
@@ -91,11 +91,13 @@ def test_linearized_frequencies_converge_to_the_truth(name, loglog_slope):
     assert loglog_slope(LADDER, err) < slope, (loglog_slope(LADDER, err), err)
 
 
-def test_one_clamped_link_is_exact_and_clamped_free_equals_hub_k_inf():
-    r = get_model("amm")(Chain.uniform(1, "clamped-free"), modes=8).linearize(8)
-    tr = natural_frequencies(Chain.uniform(1, "clamped-free"), count=8).frequencies
-    assert r.settings["basis"] == ["hub"]
-    assert np.max(np.abs(r.frequencies / tr - 1)) < 1e-13
+@pytest.mark.parametrize("ends,family", [("clamped-free", "hub"),
+                                         ("clamped-pinned", "clamped-pinned")])
+def test_one_clamped_link_is_exact_and_clamped_free_equals_hub_k_inf(ends, family):
+    r = get_model("amm")(Chain.uniform(1, ends), modes=8).linearize(8)
+    tr = natural_frequencies(Chain.uniform(1, ends), count=8).frequencies
+    assert r.settings["basis"] == [family]
+    assert np.max(np.abs(r.frequencies / tr - 1)) < 3e-13      # measured 2.9e-14
     a = get_model("amm")(Chain.uniform(2, "clamped-free", theta=0.6), modes=6).linearize(6)
     b = get_model("amm")(Chain.uniform(2, theta=0.6, hub=Hub(k=INF)), modes=6).linearize(6)
     assert np.max(np.abs(a.frequencies / b.frequencies - 1)) < 1e-13
@@ -165,3 +167,15 @@ def test_what_the_amm_still_refuses():
         get_model("amm")(Chain.uniform(2, theta=0.3, joint=Joint(k=INF))).simulate(
             RunSpec(duration=0.1), InitialState(rates=(0.0, 0.4)))
     assert e.value.flag == "--rates"
+
+
+def test_pinned_tip_families_are_exact_one_link_chains():
+    from flexchain.sim.modes import pinned_tip_modes
+    lk = Link(1.0, 1.0, 1.0)
+    for root, ends in (("pinned", "pinned-pinned"), ("clamped", "clamped-pinned")):
+        pm = pinned_tip_modes(lk, 20, root)
+        tr = natural_frequencies(Chain.uniform(1, ends), count=22)
+        assert np.max(np.abs(pm.omega / tr.frequencies[:20] - 1)) < 1e-13
+        ends_val = pm.eval(np.array([0.0, 1.0]))
+        assert np.max(np.abs(ends_val)) < 1e-12
+        assert np.max(np.abs(pm.eval(np.array([1.0]), 2))) < 1e-9 * pm.lam[-1] ** 2

@@ -115,11 +115,14 @@ def test_springs_at_zero_angles_keep_the_compiled_loop():
     assert a.energy_drift() <= 1e-8
 
 
-@pytest.mark.parametrize("chain,flag", [
-    (Chain.uniform(2, theta=0.3, joint=Joint(k=np.inf)), "--joint"),
-    (Chain.uniform(2, theta=0.3, hub=Hub(k=np.inf)), "--hub"),
-    (Chain.uniform(2, ends="clamped-free", theta=0.3), "--ends")])
-def test_locked_joints_and_clamped_bases_are_refused_naming_the_flag(chain, flag):
-    with pytest.raises(OptionError) as err:
-        get_model("amm")(chain)
-    assert err.value.flag == flag
+@pytest.mark.parametrize("chain", [
+    Chain.uniform(2, theta=0.3, joint=Joint(k=np.inf)),
+    Chain.uniform(2, theta=0.3, hub=Hub(k=np.inf)),
+    Chain.uniform(2, ends="clamped-free", theta=0.3)])
+def test_locked_joints_and_clamped_bases_are_carried(chain):
+    """Once refused; now constraints eliminated (tests/test_amm_clamped.py has the study):
+    the defaults (mass-augmented, 5) within 1e-3 of the truth (measured <= 3.4e-5)."""
+    res = get_model("amm")(chain).linearize(4)
+    truth = natural_frequencies(chain, count=4)
+    assert res.zero_modes == truth.zero_modes
+    assert np.max(np.abs(res.frequencies / truth.frequencies - 1)) < 3e-4

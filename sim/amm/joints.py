@@ -76,6 +76,4 @@ def chain_bases(chain: Chain, basis="mass-augmented", n_modes=5) -> tuple[LinkMo
     # (the hub family's high modes, w''(0) = -J omega^2 w'(0), are clamped-like: with J > 0
     # x^2 is nearly in their span, and the enriched mass matrix turns singular)
     mj[0] &= not (bases[0].family == "hub" and chain.hub.J > 0.0 or chain.hub.locked)
-    # a pinned tip carries a shear reaction that the free-tip families lack: x^3 holds it
-    mj[chain.n] = chain.outboard == "pinned"
     return tuple(enriched(m) if (mj[i] or mj[i + 1]) else m for i, m in enumerate(bases))
