@@ -27,19 +27,22 @@ class EnrichedModes(LinkModes):
     """A family's N modes followed by the static shapes ``L (x/L)^p``, p in :data:`POWERS`.
 
     ``omega`` holds the family's frequencies and then each static shape's Rayleigh quotient
-    (the modal damping and the step size read it); ``lam`` stays the family's.
+    (the modal damping and the step size read it); ``lam`` stays the family's.  ``powers``
+    is :data:`POWERS`, or ``(2,)`` on a link with a clamped root (:func:`enriched`).
     """
+
+    powers: tuple = POWERS
 
     @property
     def n_modes(self) -> int:
-        return int(self.lam.size) + len(POWERS)
+        return int(self.lam.size) + len(self.powers)
 
     def eval(self, x, derivative: int = 0) -> np.ndarray:
         base = super().eval(x, derivative)
         L = self.link.length
         s = np.clip(np.atleast_1d(np.asarray(x, dtype=float)) / L, 0.0, 1.0)
         cols = [math.perm(p, derivative) * s ** (p - derivative) * L ** (1 - derivative)
-                if derivative <= p else np.zeros_like(s) for p in POWERS]
+                if derivative <= p else np.zeros_like(s) for p in self.powers]
         return np.column_stack([base, *cols])
 
 
@@ -51,12 +54,17 @@ def _rayleigh(link, p: int) -> float:
 
 
 def enriched(modes: LinkModes) -> EnrichedModes:
-    """``modes`` with the static shapes appended."""
-    extra = [_rayleigh(modes.link, p) for p in POWERS]
+    """``modes`` with the static shapes appended.  A clamped root (w'(0) = 0 in every mode)
+    takes x^2 only: ``3 x^2 - x^3`` has w''(L) = 0 and is then within 2e-5 of four modes'
+    span (the Gram matrix's smallest eigenvalue 3e-10; 1e-12 with the tip mass), which
+    leaves the mass matrix singular to round-off and a run at tiny steps."""
+    powers = (2,) if modes.family == "clamped-free" or (
+        modes.family == "hub" and math.isinf(modes.root_stiffness)) else POWERS
+    extra = [_rayleigh(modes.link, p) for p in powers]
     return EnrichedModes(family=modes.family, link=modes.link, tip_mass=modes.tip_mass,
                          lam=modes.lam, omega=np.concatenate([modes.omega, extra]),
                          coef=modes.coef, root_stiffness=modes.root_stiffness,
-                         root_inertia=modes.root_inertia)
+                         root_inertia=modes.root_inertia, powers=powers)
 
 
 def moment_joints(chain: Chain) -> np.ndarray:
