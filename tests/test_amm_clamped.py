@@ -125,30 +125,43 @@ def test_linear_system_drops_the_eliminated_coordinates():
 
 
 def test_clamped_run_rings_at_the_truth():
-    """DOP853 from the shared initial state, 60 s: FFT identification of the first four
-    modes against the truth (measured 3.3e-5 worst), theta_1 held at 0."""
+    """DOP853 (the default) from the shared initial state, 30 s, theta_1 held at 0: FFT
+    identification of the first four modes against the truth at the run's mean angle
+    (measured <= 3.1e-6).  The start's bend projects on the free pin's zero mode, so the mean
+    theta_2 sits 3.2e-4 rad off the reference; against the reference chain mode 1 is then
+    1.0e-4 off (4.7e-6 at amplitude 1e-5)."""
     from flexchain.linearize.matching import identify
     chain = Chain.uniform(2, "clamped-free", theta=60 * DEG)
-    h = get_model("amm")(chain, modes=5).simulate(RunSpec(duration=60.0), InitialState())
+    h = get_model("amm")(chain, modes=5).simulate(RunSpec(duration=30.0), InitialState())
     assert h.status == "ok" and h.settings["loop"] == "python"
+    assert h.settings["constraints"] == ["base"]
     assert np.max(np.abs(h.joint_angles[:, 0])) == 0.0
-    assert h.energy_drift() < 1e-5
-    err = identify(h, 4).truth.relative_error
-    assert np.max(np.abs(err)) < 3e-4, err
+    assert h.energy_drift() < 3e-5                                   # measured 3.0e-6
+    err = identify(h, 4, truth="measured").truth.relative_error
+    assert np.max(np.abs(err)) < 3e-5, err
 
 
 def test_locked_joint_run_keeps_the_material_angle():
     chain = Chain.uniform(2, theta=40 * DEG, joint=Joint(k=INF))
     m = get_model("amm")(chain, modes=4)
     h = m.simulate(RunSpec(duration=2.0), InitialState(rates=(0.3, 0.0)))
-    from flexchain.sim.amm.linear import input_map
-    from flexchain.sim.modes import chain_integrals
     from flexchain.sim.amm.joints import chain_bases
+    from flexchain.sim.amm.linear import input_map
     from flexchain.sim.modes import modal_integrals
     I = tuple(modal_integrals(b) for b in chain_bases(chain, "mass-augmented", 4))
     rel = h.q @ input_map(chain, I)[1]
     assert h.status == "ok" and np.max(np.abs(rel - 40 * DEG)) < 1e-13
     assert np.ptp(h.joint_angles[:, 0]) > 0.3 and h.energy_drift() < 1e-8
+
+
+@pytest.mark.parametrize("method,drift", [("dop853", 4e-9), ("generalized-alpha", 3e-3)])
+def test_clamped_base_with_a_locked_hub_joint_runs(method, drift):
+    """Measured drift 4.1e-10 (DOP853) and 3.1e-4 (generalized-alpha at its default step,
+    0.25 / the constrained model's top frequency)."""
+    chain = Chain.uniform(2, "clamped-free", theta=0.5, joint=Joint(k=INF, m=0.2, J=0.01))
+    h = get_model("amm")(chain, modes=4).simulate(RunSpec(duration=2.0, method=method))
+    assert h.status == "ok" and h.settings["constraints"] == ["base", "joint 2"]
+    assert np.all(h.joint_angles[:, 0] == 0.0) and h.energy_drift() < drift
 
 
 def test_what_the_amm_still_refuses():

@@ -233,3 +233,19 @@ def check_constrained_start(chain: Chain, theta1, rates) -> None:
         if jt.locked and r.size > i and r[i] != 0.0:
             raise OptionError("rates", f"theta_{i + 1}' must be 0 at a locked joint, "
                                        f"got {r[i]!r}")
+
+
+def top_frequency(chain: Chain, integrals, elim: Elimination | None = None) -> float:
+    """Highest linearized frequency at rest of the constrained model (rad/s).
+
+    A constraint couples a link's slope to a joint angle, which raises the top frequency
+    above the families' own (measured 548 against 120 rad/s for a clamped base with a
+    locked joint, 4 modes): the fixed-step methods' default step and the output interval
+    read this instead."""
+    from flexchain.sim.amm.linear import _eigenvalues, mass_matrix, stiffness_matrix
+    if elim is None:
+        elim = chain_elimination(chain, integrals)
+    T = elim.T
+    w2, _ = _eigenvalues(T.T @ stiffness_matrix(chain, integrals) @ T,
+                         T.T @ mass_matrix(chain, integrals) @ T)
+    return float(np.sqrt(max(float(np.max(w2)), 0.0)))

@@ -121,10 +121,15 @@ class AssumedModes(Model):
 
     def max_frequency(self) -> float:
         """Largest family frequency of the modes (rad/s): the top of what a run rings at."""
+        from flexchain.sim.amm.constraints import base_clamped, top_frequency
         from flexchain.sim.amm.joints import chain_bases
+        from flexchain.sim.modes import modal_integrals
         import numpy as np
-        return float(max(np.max(m.omega) for m in chain_bases(self.chain, self.options.basis,
-                                                              self.options.modes)))
+        bases = chain_bases(self.chain, self.options.basis, self.options.modes)
+        top = float(max(np.max(m.omega) for m in bases))
+        if base_clamped(self.chain) or any(j.locked for j in self.chain.joints):
+            top = max(top, top_frequency(self.chain, tuple(modal_integrals(m) for m in bases)))
+        return top
 
     def default_dt_out(self, run: RunSpec, method: str, step: float | None) -> float:
         """Every step of generalized-alpha (it rings only below pi/h); otherwise a quarter of

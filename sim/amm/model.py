@@ -32,6 +32,11 @@ inertia ``1/2 J_i (c_i . q')^2`` (c_i . q' the rotation rate of link i's root se
 order in the slope) is a constant mass matrix added to the kernel's; a joint mass is a point
 mass at link i's origin, added to link i's mass in the kernel's arrays (the mass there moves
 with the origin only, so it carries no first or second moment and no foreshortening).
+
+A clamped base and locked joints are constant linear constraints on q, eliminated
+(:mod:`flexchain.sim.amm.constraints`): the kernel evaluates the whole q, the integrator sees
+``r`` with ``q = q_p + T r``.  At a clamped base link 1's family has zero root slope, so its
+frame is the root tangent and theta_1 = 0 exactly.
 """
 from __future__ import annotations
 
@@ -121,7 +126,8 @@ class AMMModel:
     Parameters
     ----------
     chain : Chain
-        Pinned-free, n >= 1 links; ``chain.tip_mass`` is a payload at the outboard tip.
+        Pinned-free or clamped-free, n >= 1 links, locked joints allowed; ``chain.tip_mass``
+        is a payload at the outboard tip.
     basis : str or sequence of str
         A family of :data:`sim.modes.FAMILIES` for every link, or one per link
         (:func:`sim.modes.parse_basis`).  ``"mass-augmented"`` augments link i with the mass
@@ -435,8 +441,14 @@ class AMMModel:
                 "augmentation_mass": [m.tip_mass for m in self.link_modes],
                 "modes": [m.n_modes for m in self.link_modes], "stiffening": self.stiffening,
                 "gravity": self.gravity.tolist(), "joint_damping": self.joint_damping.tolist(),
-                "modal_damping": self.modal_damping, "backend": self.backend}
+                "modal_damping": self.modal_damping, "backend": self.backend,
+                "constraints": list(self.elimination.rows)}
 
     def max_frequency(self) -> float:
-        """Largest family frequency among the links' modes (rad/s)."""
-        return float(max(np.max(m.omega) for m in self.link_modes))
+        """Largest family frequency among the links' modes (rad/s); under constraints at
+        least the constrained model's own top frequency (:func:`.constraints.top_frequency`)."""
+        top = float(max(np.max(m.omega) for m in self.link_modes))
+        if not self.elimination.trivial:
+            from flexchain.sim.amm.constraints import top_frequency
+            top = max(top, top_frequency(self.chain, self.integrals, self.elimination))
+        return top
