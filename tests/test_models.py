@@ -11,7 +11,7 @@ from flexchain.sim.base import MODELS, Model, get_model
 from flexchain.sim.history import MODAL_KEY, TimeHistory
 from flexchain.sim.modal import ModalResult
 from flexchain.sim.options import InitialState, OptionError, RunSpec, option_fields
-from flexchain.truth.chain import Chain
+from flexchain.truth.chain import Chain, Hub, Joint
 from flexchain.truth.solve import natural_frequencies
 
 #: Worst relative error of the first six frequencies of the unit 2-link pinned-free chain with
@@ -130,3 +130,30 @@ def _has_exudyn() -> bool:
 def test_model_base_is_abstract():
     with pytest.raises(TypeError):
         Model(Chain.uniform(1))  # no linearize
+
+
+#: Chains beyond moment-free pins, the flag a model that does not carry them names, and the
+#: models that carry them (their defaults within 3e-4 of the truth on the first four;
+#: measured <= 2.6e-5: amm 2.3e-5, ancf and fe 2.6e-5).
+CONSTRAINED = {
+    "clamped-free": (Chain.uniform(2, "clamped-free", theta=0.6), "--ends"),
+    "clamped-pinned": (Chain.uniform(2, "clamped-pinned", theta=0.6), "--ends"),
+    "hub k=inf": (Chain.uniform(2, theta=0.6, hub=Hub(k=math.inf)), "--hub"),
+    "locked joint": (Chain.uniform(2, theta=0.6, joint=Joint(k=math.inf)), "--joint"),
+}
+CARRIES = {"amm": set(CONSTRAINED), "ancf": set(CONSTRAINED), "fe": set(CONSTRAINED),
+           "ffrf": set()}
+
+
+def test_clamped_bases_and_locked_joints_are_carried_or_refused(model_class):
+    assert set(CARRIES) == set(MODELS)
+    for name, (chain, flag) in CONSTRAINED.items():
+        if name in CARRIES[model_class.name]:
+            res = model_class(chain).linearize(4)
+            truth = natural_frequencies(chain, count=4)
+            assert res.zero_modes == res.expected_zero_modes == truth.zero_modes, name
+            assert np.max(np.abs(res.relative_error(truth.frequencies))) < 3e-4, name
+        else:
+            with pytest.raises(OptionError) as exc:
+                model_class(chain).linearize(4)
+            assert exc.value.flag == flag, name
