@@ -192,3 +192,14 @@ def test_pinned_tip_families_are_exact_one_link_chains():
         ends_val = pm.eval(np.array([0.0, 1.0]))
         assert np.max(np.abs(ends_val)) < 1e-12
         assert np.max(np.abs(pm.eval(np.array([1.0]), 2))) < 1e-9 * pm.lam[-1] ** 2
+
+
+def test_collinear_clamped_pinned_chain_keeps_its_first_order_mechanism():
+    """Three collinear links between a clamp and a pin: the tip rows fix one rigid motion of
+    the two free pins, one is left (the truth's count too); measured 1.2e-5 at 8 modes."""
+    chain = Chain.uniform(3, "clamped-pinned", theta=(0.0, 0.0))
+    r = get_model("amm")(chain, modes=8).linearize(4)
+    tr = natural_frequencies(chain, count=4)
+    assert r.zero_modes == r.expected_zero_modes == tr.zero_modes == 1
+    assert r.settings["constraints"] == ["base", "tip y"]
+    assert np.max(np.abs(r.frequencies / tr.frequencies - 1)) < 1.2e-4
