@@ -58,7 +58,7 @@ def test_sweep_with_joints(capsys):
     (["truth", "--ends", "free-free", "--hub", "k=1", "--theta-deg", "3"], "--hub"),
     (["truth", "--ends", "clamped-free", "--hub", "k=1", "--theta-deg", "3"], "--hub"),
     (["truth", "--joint", "k=1", "--form", "paper", "--theta-deg", "3"], "paper"),
-    (["linearize", "--ends", "clamped-free", "--theta-deg", "3"], "--ends"),
+    (["linearize", "--ends", "free-free", "--theta-deg", "3"], "--ends"),   # amm: no free base
     (["linearize", "--joint", "k=1", "--theta-deg", "3", "--model", "ffrf"], "--joint"),
     (["linearize", "--hub", "J=0.1", "--theta-deg", "3", "--model", "ancf"], "--hub"),
 ])
