@@ -44,7 +44,7 @@ BAD = [
     ("option of another model", BASE.replace("modes = 5", "elements = 8"), "model.elements", 7),
     ("unknown model", BASE.replace('"amm"', '"abaqus"'), "model.name", 6),
     ("unknown end conditions", BASE.replace("pinned-free", "fixed-free"), "chain.ends", 3),
-    ("ends the model cannot represent", BASE.replace("pinned-free", "clamped-free"), "chain.ends", 3),
+    ("ends the model cannot represent", BASE.replace("pinned-free", "free-free"), "chain.ends", 3),
     ("unknown joint field", BASE.replace("[45.0]", "[45.0]\njoints = [{k = 1.0, c = 2.0}]"),
      "chain.joints", 5),
     ("angles not an array", BASE.replace("[45.0]", "45.0"), "chain.theta_deg", 4),
