@@ -134,7 +134,7 @@ def test_model_base_is_abstract():
 
 #: Chains beyond moment-free pins, the flag a model that does not carry them names, and the
 #: models that carry them (their defaults within 3e-4 of the truth on the first four;
-#: measured <= 2.6e-5: amm 2.3e-5, ancf and fe 2.6e-5).
+#: measured <= 2.6e-5: amm 2.3e-5, ancf and fe 2.6e-5, ffrf 1.2e-5).
 CONSTRAINED = {
     "clamped-free": (Chain.uniform(2, "clamped-free", theta=0.6), "--ends"),
     "clamped-pinned": (Chain.uniform(2, "clamped-pinned", theta=0.6), "--ends"),
@@ -142,7 +142,7 @@ CONSTRAINED = {
     "locked joint": (Chain.uniform(2, theta=0.6, joint=Joint(k=math.inf)), "--joint"),
 }
 CARRIES = {"amm": set(CONSTRAINED), "ancf": set(CONSTRAINED), "fe": set(CONSTRAINED),
-           "ffrf": set()}
+           "ffrf": set(CONSTRAINED)}
 
 
 def test_clamped_bases_and_locked_joints_are_carried_or_refused(model_class):
