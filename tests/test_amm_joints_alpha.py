@@ -45,7 +45,9 @@ def test_the_enriched_mass_matrix_is_as_well_conditioned_as_the_family(family):
     mass-augmented; with the raw x^2/L, x^3/L^2 it was 5.9e7, and 5.2e11 for clamped-free)."""
     plain = AMMModel(Chain.uniform(2, theta=0.0, EI=100.0), family, 5)
     m = AMMModel(CHAINS["joint-spring"], family, 5)
-    assert m.nq == plain.nq + 4
+    # two static shapes per link, one (x^2) on a clamped-root family
+    assert m.nq == plain.nq + sum(len(b.powers) for b in m.link_modes)
+    assert m.nq == plain.nq + (2 if family == "clamped-free" else 4)
 
     def cond(mod):
         return np.linalg.cond(mod.mass_matrix(np.zeros(mod.nq)))

@@ -22,11 +22,13 @@ from flexchain.truth.chain import Chain
 
 #: Powers of the static shapes appended to an enriched link's modes.
 POWERS = (2, 3)
+#: Families whose modes have w'(0) = 0 (the link's frame is its root tangent).
+ROOT_TANGENT_FAMILIES = ("clamped-free", "hub")
 
 
 @dataclass(frozen=True)
 class EnrichedModes(LinkModes):
-    """A family's N modes followed by the static shapes ``L (x/L)^p``, p in :data:`POWERS`,
+    """A family's N modes followed by the static shapes ``L (x/L)^p``, p in ``powers``,
     orthonormalized against the family.
 
     Each appended column is ``[x, phi_1..phi_N, L (x/L)^p...] @ mix[:, q]``: what the static
@@ -40,14 +42,17 @@ class EnrichedModes(LinkModes):
     ----------
     mix : ndarray (1 + N + P, P)
         Coefficients of the appended shapes on the rigid rotation ``x``, the family's modes
-        and the raw static shapes (P = len(POWERS)).
+        and the raw static shapes (P = len(powers)).
+    powers : tuple of int
+        :data:`POWERS`, or ``(2,)`` on a link with a clamped root (:func:`enriched`).
     """
 
     mix: np.ndarray = None
+    powers: tuple = POWERS
 
     @property
     def n_modes(self) -> int:
-        return int(self.lam.size) + len(POWERS)
+        return int(self.lam.size) + len(self.powers)
 
     def raw(self, x, derivative: int = 0) -> np.ndarray:
         """``[x, phi_1..phi_N, L (x/L)^p...]`` (or a derivative) at ``x``: (len(x), 1 + N + P)."""
@@ -56,7 +61,7 @@ class EnrichedModes(LinkModes):
         s = np.clip(np.atleast_1d(np.asarray(x, dtype=float)) / L, 0.0, 1.0)
         rigid = (s * L if derivative == 0 else np.full_like(s, 1.0 if derivative == 1 else 0.0))
         cols = [math.perm(p, derivative) * s ** (p - derivative) * L ** (1 - derivative)
-                if derivative <= p else np.zeros_like(s) for p in POWERS]
+                if derivative <= p else np.zeros_like(s) for p in self.powers]
         return np.column_stack([rigid, base, *cols])
 
     def eval(self, x, derivative: int = 0) -> np.ndarray:
@@ -74,26 +79,35 @@ def enriched(modes: LinkModes) -> EnrichedModes:
     span, orthonormal to the rigid rotation, the modes and the other appended shape in the
     family's own product ``int rho f g + tip_mass f(L) g(L)`` (a Householder QR at Gauss
     points): the same span, so the same frequencies, in well-conditioned coordinates.
+
+    A clamped root (w'(0) = 0 in every mode) takes x^2 only: ``3 x^2 - x^3`` has w''(L) = 0
+    and is then within 2e-5 of four modes' span (the Gram matrix's smallest eigenvalue 3e-10;
+    1e-12 with the tip mass), which no orthonormalization makes a useful direction
+    (docs/notes/clamped.md).
     """
-    P, N = len(POWERS), modes.n_modes
+    powers = (2,) if modes.family == "clamped-free" or (
+        modes.family == "hub" and math.isinf(modes.root_stiffness)) else POWERS
+    P, N = len(powers), modes.n_modes
     link = modes.link
     x, w = gauss_legendre(link.length, quadrature_points(modes.lam[-1]) + 8)
-    probe = EnrichedModes(family=modes.family, link=link, tip_mass=modes.tip_mass,
-                          lam=modes.lam, omega=modes.omega, coef=modes.coef,
-                          mix=np.zeros((1 + N + P, P)))
+    fields = dict(family=modes.family, link=link, tip_mass=modes.tip_mass, lam=modes.lam,
+                  coef=modes.coef, root_stiffness=modes.root_stiffness,
+                  root_inertia=modes.root_inertia, powers=powers)
+    probe = EnrichedModes(omega=modes.omega, mix=np.zeros((1 + N + P, P)), **fields)
     # joint-relative, as the chain sees them (sim.modes.joint_shapes: free-free modes move
     # their root)
     root = probe.raw(np.zeros(1))
     rows = (probe.raw(x) - root) * np.sqrt(link.rho * w)[:, None]
     tip = (probe.raw(np.array([link.length])) - root) * math.sqrt(modes.tip_mass)
-    R = np.linalg.qr(np.vstack([rows, tip]), mode="r")
-    Rinv = np.linalg.solve(R, np.eye(R.shape[0]))
-    mix = Rinv[:, -P:] * np.sign(np.diag(R)[-P:])  # + sign on the raw shape
+    # a family whose frame is the root tangent (w'(0) = 0: clamped-free, hub) keeps it: its
+    # appended shapes take no part of the rigid rotation x, whose root slope is 1
+    first = 1 if modes.family in ROOT_TANGENT_FAMILIES else 0
+    R = np.linalg.qr(np.vstack([rows, tip])[:, first:], mode="r")
+    mix = np.zeros((1 + N + P, P))
+    mix[first:] = np.linalg.solve(R, np.eye(R.shape[0]))[:, -P:] * np.sign(np.diag(R)[-P:])
     d2 = probe.raw(x, 2) @ mix
     stiff = np.sqrt(np.einsum("gq,g->q", d2 ** 2, link.EI * w))  # unit mass: sqrt(Rayleigh)
-    return EnrichedModes(family=modes.family, link=link, tip_mass=modes.tip_mass,
-                         lam=modes.lam, omega=np.concatenate([modes.omega, stiff]),
-                         coef=modes.coef, mix=mix)
+    return EnrichedModes(omega=np.concatenate([modes.omega, stiff]), mix=mix, **fields)
 
 
 def moment_joints(chain: Chain) -> np.ndarray:
@@ -109,4 +123,8 @@ def chain_bases(chain: Chain, basis="mass-augmented", n_modes=5) -> tuple[LinkMo
     hub inertia enriched (:func:`enriched`); moment-free chains get the plain families."""
     bases = link_bases(chain, basis, n_modes)
     mj = moment_joints(chain)
+    # the hub family holds the base's moment in its root condition, a clamped root needs none
+    # (the hub family's high modes, w''(0) = -J omega^2 w'(0), are clamped-like: with J > 0
+    # x^2 is nearly in their span, and the enriched mass matrix turns singular)
+    mj[0] &= not (bases[0].family == "hub" and chain.hub.J > 0.0 or chain.hub.locked)
     return tuple(enriched(m) if (mj[i] or mj[i + 1]) else m for i, m in enumerate(bases))

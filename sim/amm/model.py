@@ -32,6 +32,11 @@ inertia ``1/2 J_i (c_i . q')^2`` (c_i . q' the rotation rate of link i's root se
 order in the slope) is a constant mass matrix added to the kernel's; a joint mass is a point
 mass at link i's origin, added to link i's mass in the kernel's arrays (the mass there moves
 with the origin only, so it carries no first or second moment and no foreshortening).
+
+A clamped base and locked joints are constant linear constraints on q, eliminated
+(:mod:`flexchain.sim.amm.constraints`): the kernel evaluates the whole q, the integrator sees
+``r`` with ``q = q_p + T r``.  At a clamped base link 1's family has zero root slope, so its
+frame is the root tangent and theta_1 = 0 exactly.
 """
 from __future__ import annotations
 
@@ -41,11 +46,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexchain.sim.amm import kernel as _k
+from flexchain.sim.amm.constraints import chain_elimination
 from flexchain.sim.amm.joints import chain_bases
 from flexchain.sim.initial import initial_state
 from flexchain.sim.modes import (LinkModes, coordinate_offsets, gauss_legendre, joint_shapes,
                                  link_bases, modal_integrals, quadrature_points)
 from flexchain.truth.chain import Chain
+from flexchain.truth.checks import OptionError
 
 BACKENDS = ("numba", "numpy")
 
@@ -119,7 +126,8 @@ class AMMModel:
     Parameters
     ----------
     chain : Chain
-        Pinned-free, n >= 1 links; ``chain.tip_mass`` is a payload at the outboard tip.
+        Pinned-free or clamped-free, n >= 1 links, locked joints allowed; ``chain.tip_mass``
+        is a payload at the outboard tip.
     basis : str or sequence of str
         A family of :data:`sim.modes.FAMILIES` for every link, or one per link
         (:func:`sim.modes.parse_basis`).  ``"mass-augmented"`` augments link i with the mass
@@ -161,9 +169,11 @@ class AMMModel:
                  modal_damping: float = 0.0, backend: str = "numba"):
         if not isinstance(chain, Chain):
             raise ValueError(f"chain must be a truth.chain.Chain, got {type(chain).__name__}")
-        if chain.ends != "pinned-free":
-            raise ValueError(f"ends must be pinned-free for the assumed-modes simulator (the "
-                             f"joint angles are its rigid coordinates), got {chain.ends!r}")
+        if chain.ends not in ("pinned-free", "clamped-free"):
+            raise OptionError("ends", f"must be pinned-free or clamped-free for the assumed-modes "
+                              f"simulator (the joint angles are its rigid coordinates; a pinned "
+                              f"tip is a nonlinear position constraint it does not carry), got "
+                              f"{chain.ends}")
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
         self.chain = chain
@@ -175,6 +185,9 @@ class AMMModel:
         self.foreshortening = (tuple(foreshortening(m) for m in self.link_modes)
                                if self.stiffening else None)
         self.offsets = coordinate_offsets(self.integrals)
+        #: A clamped base and locked joints, eliminated (:mod:`flexchain.sim.amm.constraints`):
+        #: ``q = q_p + T r``; the kernel's arrays stay those of the whole q.
+        self.elimination = chain_elimination(chain, self.integrals)
         self.nq = int(self.offsets[-1])
         self.theta_index = self.offsets[:-1].copy()
         self.eta_index = [np.arange(self.offsets[i] + 1, self.offsets[i + 1]) for i in range(n)]
@@ -428,10 +441,11 @@ class AMMModel:
                 "augmentation_mass": [m.tip_mass for m in self.link_modes],
                 "modes": [m.n_modes for m in self.link_modes], "stiffening": self.stiffening,
                 "gravity": self.gravity.tolist(), "joint_damping": self.joint_damping.tolist(),
-                "modal_damping": self.modal_damping, "backend": self.backend}
+                "modal_damping": self.modal_damping, "backend": self.backend,
+                "constraints": list(self.elimination.rows)}
 
     def max_frequency(self) -> float:
         """The highest frequency the model rings at (rad/s):
-        :func:`flexchain.sim.amm.linear.max_frequency` of its bases."""
+        :func:`flexchain.sim.amm.linear.max_frequency` of its bases and constraints."""
         from flexchain.sim.amm.linear import max_frequency
-        return max_frequency(self.chain, self.link_modes)
+        return max_frequency(self.chain, self.link_modes, self.integrals, self.elimination)
