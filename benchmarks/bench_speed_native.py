@@ -348,7 +348,7 @@ def exudyn_configs(quick=False):
     return [("ancf", 8, 1e-3), ("ancf", 8, 5e-4), ("ancf", 16, 1e-3), ("ancf", 16, 5e-4),
             ("ancf", 16, 2.5e-4), ("ancf", 32, 2.5e-4),
             ("ffrf", 5, 1e-3), ("ffrf", 5, 5e-4), ("ffrf", 5, 2.5e-4), ("ffrf", 8, 2.5e-4),
-            ("ffrf", 8, 1e-4), ("ffrf", 8, 5e-5), ("ffrf", 12, 4e-5)]
+            ("ffrf", 8, 1e-4), ("ffrf", 8, 5e-5), ("ffrf", 12, 4e-5), ("ffrf", 12, 2.5e-5)]
 
 
 def exudyn_scene_row(kind, size, step, solver, truth, repeat):
