@@ -178,7 +178,7 @@ def test_what_the_amm_still_refuses():
     with pytest.raises(OptionError) as e:      # a clamped base does not turn
         get_model("amm")(Chain.uniform(2, "clamped-free", theta=0.3)).simulate(
             RunSpec(duration=0.1), InitialState(theta1=0.2))
-    assert e.value.flag == "--theta1"
+    assert e.value.flag == "--theta1-deg" and "0.2 rad" not in str(e.value)
     with pytest.raises(OptionError) as e:
         get_model("amm")(Chain.uniform(2, theta=0.3, joint=Joint(k=INF))).simulate(
             RunSpec(duration=0.1), InitialState(rates=(0.0, 0.4)))

@@ -225,8 +225,8 @@ def check_constrained_start(chain: Chain, theta1, rates) -> None:
     r = np.zeros(chain.n) if rates is None else np.asarray(rates, dtype=float).ravel()
     if base_clamped(chain):
         if float(theta1) != 0.0:
-            raise OptionError("theta1", f"must be 0 at a clamped base (link 1's root does not "
-                                        f"turn), got {theta1!r}")
+            raise OptionError("theta1_deg", f"must be 0 at a clamped base (link 1's root does "
+                              f"not turn), got {np.degrees(float(theta1)):g} deg")
         if r.size and r[0] != 0.0:
             raise OptionError("rates", f"theta_1' must be 0 at a clamped base, got {r[0]!r}")
     for i, jt in enumerate(chain.joints, start=1):
