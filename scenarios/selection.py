@@ -308,7 +308,8 @@ def time_predictions(chain: Chain, angles_deg, count: int, tolerance: float, dur
     with tradeoff._progress(len(kept), "calibrate", progress) as bar:
         for tc, errs in kept:
             out.append({"model": tc.model, "family": tc.family, "setting": tc.label,
-                        "args": tc.args(duration), "predicted_error": max(errs),
+                        "args": tc.args(duration, tradeoff.free_vibration(chains[0]).amplitude),
+                        "predicted_error": max(errs),
                         "predicted_cost_s": calibrated_cost(tc, chains[0], duration),
                         "errors": errs, "candidate": tc, "resolution": res})
             bar.update(1)
@@ -398,7 +399,8 @@ def select(chain: Chain, angles_deg=None, *, count: int = 6, tolerance: float = 
         status = f"no candidate reaches {tol:g}"
         res = max(record_resolution(t, duration) for t in truths)
         if domain == "time" and RESOLUTION_SHARE * tol <= IDENTIFICATION_FLOOR:
-            status += (f": frequencies identified from a free vibration stay "
+            status += (f": frequencies identified from a free vibration (bend "
+                       f"{tradeoff.FREE_VIBRATION_AMPLITUDE:g} of the chain's length) stay "
                        f"{IDENTIFICATION_FLOOR:.0e} from the model's own however long the "
                        f"record (use --domain linear)")
         elif domain == "time" and res > RESOLUTION_SHARE * tol:

@@ -10,8 +10,8 @@ For each candidate and each reference angle:
 
 * linear domain: the worst relative error of the first ``count`` frequencies against the exact
   chain, and the wall time of building and solving the linearization;
-* time domain: a free vibration about the angle (the fixed-angle scene's initial bend, no
-  rates) of ``duration`` seconds; the identified peaks' worst error against the exact chain, the
+* time domain: a free vibration about the angle (the shared initial bend at
+  :data:`FREE_VIBRATION_AMPLITUDE` of the chain's length, no rates) of ``duration`` seconds; the identified peaks' worst error against the exact chain, the
   energy drift, the wall time and the wall time per simulated second; once per candidate, a fast
   coast (:data:`COAST_RATES`) whose final tip is compared with a converged reference run (the
   candidate of smallest linear error that can carry the geometric stiffening, stiffened, on the
@@ -48,6 +48,11 @@ DOMAINS = ("linear", "time", "both")
 COAST_RATES = (0.5, -1.0)
 #: Length of that coast (s).
 COAST_DURATION = 1.0
+#: Initial bend of the free vibrations, as a fraction of the chain's length.  The amplitude's
+#: own (nonlinear, ~A^2) frequency shift depends on the chain: from the default bend (1e-4)
+#: 3.3e-7 on the 2-link chain at 45 deg, but at 1e-5 already 1.3e-6 on mode 2 of the 2-link
+#: chain at 30 deg with a tip mass 0.3; at 1e-6 that is 3e-9 (docs/notes/lead-session3.md).
+FREE_VIBRATION_AMPLITUDE = 1e-6
 #: Wall time after which one time run stops (its row then says so).
 MAX_WALL_S = 300.0
 #: A step rung is run while its frequency error exceeds this fraction of the model's own.
@@ -90,14 +95,17 @@ class Candidate:
         parts += [f"{'integrator' if k == 'method' else k}={_fmt(v)}" for k, v in self.run]
         return " ".join(parts)
 
-    def args(self, duration: float | None = None) -> list[str]:
+    def args(self, duration: float | None = None, amplitude: float | None = None) -> list[str]:
         """The command-line arguments that reproduce this candidate with ``flexchain
-        linearize`` (linear) or ``flexchain simulate`` (time), after the chain options."""
+        linearize`` (linear) or ``flexchain simulate`` (time, of ``duration`` s from a bend of
+        ``amplitude`` m), after the chain options."""
         out = ["--model", self.model]
         for k, v in list(self.options) + list(self.run):
             out += _flag_args(k, v)
         if self.run and duration is not None:
             out += ["--duration", _fmt(duration)]
+        if self.run and amplitude is not None:
+            out += ["--amplitude", _fmt(amplitude)]
         return out
 
     def with_options(self, **changes) -> "Candidate":
@@ -168,6 +176,8 @@ def run_ladder(model_cls, omega_top: float, fast_coast: bool = False) -> list[di
     for method in model_cls.methods:
         for rung in get_method(method).ladder(omega_top):
             run = {"method": method, **rung}
+            if "rtol" in rung:  # the free vibration's coordinates are ~FREE_VIBRATION_AMPLITUDE
+                run["atol"] = float(f"{rung['rtol'] * FREE_VIBRATION_AMPLITUDE:.3g}")
             if fast_coast and model_cls.index3_pumping and "step" in rung:
                 run["rho_inf"] = PUMPING_RHO_INF
             out.append(run)
@@ -406,6 +416,12 @@ def time_rows(chain: Chain, angles_deg, count: int, duration: float, progress: b
     return rows
 
 
+def free_vibration(chain: Chain) -> InitialState:
+    """The start of a trade study's free vibration: the shared bend at
+    :data:`FREE_VIBRATION_AMPLITUDE` of ``chain``'s length, no rates."""
+    return InitialState(amplitude=FREE_VIBRATION_AMPLITUDE * chain.total_length)
+
+
 def warm_up(duration: float, step: float | None) -> float:
     """Length of the untimed run that compiles a candidate's loops: a hundredth of the run,
     at least two steps, at most the run."""
@@ -432,7 +448,7 @@ def time_row(tc: Candidate, chains, truths, count, duration, ref_hist=None, bar=
     for c, tr in zip(chains, truths):
         model = tc.build(c)
         t0 = time.perf_counter()
-        hist = model.simulate(tc.run_spec(duration), InitialState())
+        hist = model.simulate(tc.run_spec(duration), free_vibration(c))
         walls.append(time.perf_counter() - t0)
         per_s.append(float(hist.stats.get("wall_s", walls[-1])) / duration)
         if hist.status != "ok":
@@ -462,7 +478,8 @@ def time_row(tc: Candidate, chains, truths, count, duration, ref_hist=None, bar=
         if bar is not None:
             bar.update(1)
     return {"domain": "time", "model": tc.model, "family": tc.family, "setting": tc.label,
-            "args": tc.args(duration), "error": max(errs), "errors": errs,
+            "args": tc.args(duration, free_vibration(chains[0]).amplitude), "error": max(errs),
+            "errors": errs,
             "wall_s": float(np.mean(walls)), "wall_per_sim_s": float(np.mean(per_s)),
             "coordinates": coords,
             "energy_drift": None if any(d is None for d in drifts) else float(max(drifts)),
