@@ -129,6 +129,7 @@ class FfrfOptions(Options):
     modes: int = option(ffrf.DEFAULT_MODES, help="elastic shapes per link", kind=int, lo=1,
                         hi=MAX_FFRF_MODES, metavar="N")
     linear_solver: str = LINEAR_SOLVER
+    spin_rate: float = SPIN_RATE
     joint_damping: float = JOINT_DAMPING
 
 
@@ -141,6 +142,9 @@ class FloatingFrame(ExudynModel):
     joints = True
     inputs = ("torque",)
     index3_pumping = True  # README: 4.8e-3 over a 20 s fast coast at rho_inf = 1
+    #: ObjectFFRFreducedOrder's shapes are linear in the body frame: no centrifugal tension, so
+    #: a spin linearization's status says so (README "The floating frame about a steady spin").
+    stiffening = None
     #: (basis, modes per link) a trade study compares.
     LADDER = (("clamped-free-static", 4), ("clamped-free-static", 8), ("mass-augmented", 5),
               ("mass-augmented", 8))
@@ -160,11 +164,18 @@ class FloatingFrame(ExudynModel):
                               f"got {n_fam}")
 
     def linearize(self, count: int | None = None, of_run: bool = False) -> ModalResult:
+        if self.options.spin_rate:
+            from flexchain.sim.exudyn.spin import linearize_ffrf_spin
+            res = linearize_ffrf_spin(self.chain, self.options.spin_rate,
+                                      modes=self.options.modes, basis=self.options.basis,
+                                      count=count)
+            return res.keep(settings=self.settings())
         res = exudyn_linear.linearize_ffrf(self.chain, modes=self.options.modes,
                                            basis=self.options.basis, count=count)
         return res.keep(settings=self.settings())
 
     def _simulate(self, run: RunSpec, initial: InitialState, prescribed, inputs):
+        refuse_spin_in_run(self.options)
         return ffrf.simulate(self.chain, modes=self.options.modes, basis=self.options.basis,
                              theta1=initial.theta1, rates=initial.rates,
                              amplitude=initial.amplitude, prescribed=prescribed,

@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-from flexchain.sim.exudyn import ancf
+from flexchain.sim.exudyn import ancf, ffrf
 from flexchain.sim.exudyn import system as run
 from flexchain.sim.modal import ModalResult
 from flexchain.sim.spinning import base_of, check_spin_rate, gyroscopic_frequencies, straight
@@ -56,15 +56,24 @@ class _Ode2:
         self.reference = np.array(self.mbs.systemData.GetODE2Coordinates(
             configuration=exu.ConfigurationType.Reference))
 
-    def _set(self, q):
-        self.mbs.systemData.SetODE2Coordinates(list(map(float, q)),
-                                               configuration=self.exu.ConfigurationType.Current)
+    def _set(self, q, v=None):
+        current = self.exu.ConfigurationType.Current
+        self.mbs.systemData.SetODE2Coordinates(list(map(float, q)), configuration=current)
+        if v is not None:
+            self.mbs.systemData.SetODE2Coordinates_t(list(map(float, v)), configuration=current)
 
-    def rhs(self, q) -> np.ndarray:
-        """f(q): M q'' = f at rest (elastic forces, constraint forces excluded)."""
-        self._set(q)
+    def rhs(self, q, v=None) -> np.ndarray:
+        """f(q, q'): M(q) q'' = f (elastic forces and, where the object has them, quadratic
+        velocity terms; constraint forces excluded); velocities unchanged if ``v`` is None."""
+        self._set(q, v)
         self.solver.ComputeODE2RHS(self.mbs)
         return np.array(self.solver.GetSystemResidual())[:self.n]
+
+    def mass(self, q) -> np.ndarray:
+        """M(q): the floating frame's mass matrix depends on its rotation and modes."""
+        self._set(q)
+        self.solver.ComputeMassMatrix(self.mbs)
+        return np.array(self.solver.GetSystemMassMatrix())
 
     def stiffness(self, q) -> np.ndarray:
         """K_T(q) = -df/dq."""
@@ -168,18 +177,192 @@ def linearize_ancf_spin(chain: Chain, spin_rate: float, *, elements: int = ancf.
     M = ode.M
     G = 2.0 * W * M @ rotation_pairs(ode.n)
     K = ode.stiffness(q0) - W * W * M
-    Mr, Gr, Kr = (T.T @ X @ T for X in (M, G, K))
+    status = "ok" if step <= 1e-8 else (f"the stretched equilibrium did not converge (last "
+                                         f"relative step {step:.1e})")
+    return spin_result(chain, "ancf", {**model.settings(), "newton_step": step},
+                       (T.T @ X @ T for X in (M, G, K)), W, base, status, count, t0, t1)
+
+
+def spin_result(chain: Chain, name: str, settings: dict, matrices, W: float, base: str,
+                status: str, count: int | None, t0: float, t1: float) -> ModalResult:
+    """The :class:`ModalResult` of reduced ``(M, G, K)`` about the steady spin: an unstable
+    eigenvalue overrides ``status``; the zero modes expected are the free base's rotation
+    and, at rest, the n - 1 pins' rigid modes."""
+    Mr, Gr, Kr = matrices
     freqs, zero, unstable = gyroscopic_frequencies(Mr, Gr, Kr)
     expected = (1 if base == "pinned" else 0) + (chain.n - 1 if W == 0.0 else 0)
-    status = "ok"
     if unstable:
-        status = f"unstable: {unstable} eigenvalue(s) with a positive real part"
-    elif step > 1e-8:
-        status = f"the stretched equilibrium did not converge (last relative step {step:.1e})"
+        status = f"unstable: {unstable} eigenvalue(s) with a positive real part" + (
+            "" if status == "ok" else f"; {status}")
     if count is not None:
         freqs = freqs[:count]
-    settings = {**model.settings(), "spin_rate": W, "base": base, "coordinates": int(Mr.shape[0]),
-                "newton_step": step, "unstable_modes": unstable, "status": status}
-    return ModalResult(chain=chain, model="ancf", settings=settings, frequencies=freqs,
+    settings = {**settings, "spin_rate": W, "base": base, "coordinates": int(Mr.shape[0]),
+                "unstable_modes": unstable, "status": status}
+    return ModalResult(chain=chain, model=name, settings=settings, frequencies=freqs,
                        zero_modes=zero, expected_zero_modes=expected,
                        wall_s={"build": t1 - t0, "solve": time.perf_counter() - t1})
+
+
+# --------------------------------------------------------------------------- floating frame
+#: Relative step of the central differences in the ffrf's minimal coordinates (angles in rad,
+#: modal coordinates times 1/sqrt(rho L), the deflection of a unit mass-normalized one).
+FD_STEP = 1e-5
+
+
+class _FrameChain:
+    """The floating-frame chain in minimal coordinates ``z = (theta_1..theta_n, eta_1..eta_n)``
+    (absolute frame angles, modal coordinates), mapped onto Exudyn's ODE2 coordinates.
+
+    Each frame sits on its inboard joint (every shape vanishes at x = 0), so the pins hold
+    identically: ``r_1 = 0``, ``r_{i+1} = r_i + R(theta_i) (L_i, s_i . eta_i)``, s_i the
+    shapes at x = L.  The rigid-body node's z translation and x, y rotations stay 0.
+    """
+
+    def __init__(self, system: run.ExudynSystem, bases):
+        self.chain = system.chain
+        self.bases = bases
+        mbs = system.mbs
+        self.frame_index = [mbs.GetNodeODE2Index(d["nRigidBody"]) for d in system.layout["links"]]
+        self.modal_index = [mbs.GetNodeODE2Index(d["nGenericODE2"]) for d in system.layout["links"]]
+        self.n = self.chain.n
+        self.modes = [b.modes for b in bases]
+        self.nz = self.n + sum(self.modes)
+        self.n_ode2 = mbs.systemData.ODE2Size()
+        self.reference = np.cumsum([0.0] + [lk.length for lk in self.chain.links])[:-1]
+
+    def _split(self, z):
+        theta = z[:self.n]
+        etas, k = [], self.n
+        for m in self.modes:
+            etas.append(z[k:k + m])
+            k += m
+        return theta, etas
+
+    def state(self, z, zd):
+        """ODE2 displacements q, velocities q' = Phi_z z' and the convective acceleration
+        c = Phi_zz(z', z') (the acceleration at z'' = 0)."""
+        th, eta = self._split(z)
+        thd, etad = self._split(zd)
+        q, v, a = (np.zeros(self.n_ode2) for _ in range(3))
+        r, rd, rdd = np.zeros(2), np.zeros(2), np.zeros(2)
+        for i, b in enumerate(self.bases):
+            f, m = self.frame_index[i], self.modal_index[i]
+            q[f:f + 2] = r - (self.reference[i], 0.0)
+            v[f:f + 2], a[f:f + 2] = rd, rdd
+            q[f + 5], v[f + 5] = th[i], thd[i]
+            q[m:m + b.modes], v[m:m + b.modes] = eta[i], etad[i]
+            c, s = np.cos(th[i]), np.sin(th[i])
+            R = np.array([[c, -s], [s, c]])
+            L, w, wd = self.chain.links[i].length, b.shapes[1] @ eta[i], b.shapes[1] @ etad[i]
+            r = r + R @ (L, w)
+            rd = rd + R @ (-thd[i] * w, thd[i] * L + wd)
+            rdd = rdd + R @ (-thd[i] ** 2 * L - 2.0 * thd[i] * wd, -thd[i] ** 2 * w)
+        return q, v, a
+
+    def jacobian(self, z) -> np.ndarray:
+        """Phi_z: the velocity map, column by column."""
+        zero = np.zeros(self.nz)
+        return np.column_stack([self.state(z, e)[1] for e in np.eye(self.nz)]) if self.nz else zero
+
+    def scale(self) -> np.ndarray:
+        s = np.ones(self.nz)
+        k = self.n
+        for lk, m in zip(self.chain.links, self.modes):
+            s[k:k + m] = 1.0 / np.sqrt(lk.rho * lk.length)
+            k += m
+        return s
+
+
+def _frame_residual(ode: _Ode2, fc: _FrameChain, z, zd) -> np.ndarray:
+    """``Phi_z^T (M(q) c - f(q, q'))``: the minimal-coordinate equations at z'' = 0 (the pins'
+    forces do no virtual work on Phi_z, so they drop out)."""
+    q, v, c = fc.state(z, zd)
+    return fc.jacobian(z).T @ (ode.mass(q) @ c - ode.rhs(q, v))
+
+
+def ffrf_spin_matrices(ode: _Ode2, fc: _FrameChain, W: float, step: float = FD_STEP):
+    """``(M, G, K, residual)`` of the floating-frame chain about its steady spin at W, in the
+    minimal coordinates of :class:`_FrameChain`.
+
+    The equations do not depend on a common turn of every theta_i (Exudyn's mass matrix and
+    right-hand side are rotation invariant), so their linearization about ``z = 0,
+    z' = W (1..1, 0..0)`` is the co-rotating one.  ``G = dR/dz'`` is exact up to round-off
+    (R is quadratic in z'); ``K = dR/dz`` includes the change of M(q) times the centripetal
+    acceleration.  ``residual`` is ``|R|`` at the equilibrium, in units of ``M W^2``.
+    """
+    z0 = np.zeros(fc.nz)
+    zd0 = np.zeros(fc.nz)
+    zd0[:fc.n] = W
+    P = fc.jacobian(z0)
+    M = P.T @ ode.mass(fc.state(z0, zd0)[0]) @ P
+    K = np.empty((fc.nz, fc.nz))
+    G = np.empty((fc.nz, fc.nz))
+    for j, s in enumerate(fc.scale()):
+        h = step * s
+        e = np.zeros(fc.nz)
+        e[j] = h
+        K[:, j] = (_frame_residual(ode, fc, z0 + e, zd0) - _frame_residual(ode, fc, z0 - e, zd0)) / (2 * h)
+        e[j] = step * max(W, 1.0) / s
+        G[:, j] = (_frame_residual(ode, fc, z0, zd0 + e) - _frame_residual(ode, fc, z0, zd0 - e)) / (2 * e[j])
+    r0 = float(np.abs(_frame_residual(ode, fc, z0, zd0)).max() / max(np.abs(M).max() * W * W, 1e-300))
+    return M, G, K, r0
+
+
+#: The floating frame's status under a spin: its shapes are linear in the body frame, so the
+#: links carry no centrifugal tension (``docs/notes/ffrfspin.md`` has the errors it leaves).
+NO_STIFFENING = ("no geometric stiffening: ObjectFFRFreducedOrder's linear shapes carry no "
+                 "centrifugal tension, so the frequencies lie below the spinning truth's "
+                 "(flexchain.truth.spin.stiffening_rate gives the rate where this matters)")
+
+
+def linearize_ffrf_spin(chain: Chain, spin_rate: float, *, modes: int = ffrf.DEFAULT_MODES,
+                        basis: str = ffrf.DEFAULT_BASIS, base: str | None = None,
+                        count: int | None = None, step: float = FD_STEP) -> ModalResult:
+    """In-plane frequencies of the floating-frame chain spinning steadily at ``spin_rate``.
+
+    Parameters
+    ----------
+    chain : Chain
+        Moment-free, pinned-free; its reference angles are not used (the equilibrium is
+        straight).
+    spin_rate : float
+        W >= 0 (rad/s).
+    modes, basis
+        As :class:`~flexchain.sim.exudyn.ffrf.FfrfModel`.
+    base : {"pinned", "clamped"}, optional
+        Default the chain's inboard end.  ``"clamped"`` prescribes theta_1 = W t (drops it)
+        and needs link 1 in a root-tangent family (``clamped-free-static`` or
+        ``clamped-free``), whose frame is then kept at the root tangent.
+    count : int, optional
+        Keep the lowest ``count`` frequencies.
+    step : float
+        Relative step of the central differences.
+
+    Returns
+    -------
+    ModalResult
+        ``settings`` with ``spin_rate``, ``base``, ``equilibrium_residual``,
+        ``unstable_modes``, ``status``; for W > 0 the status says that the model has no
+        geometric stiffening (:data:`NO_STIFFENING`).
+    """
+    from flexchain.truth.checks import OptionError
+    W = check_spin_rate(spin_rate)
+    base = base_of(chain, base)
+    t0 = time.perf_counter()
+    model = ffrf.FfrfModel(straight(chain), modes=modes, basis=basis,
+                           root_frames=(0,) if base == "clamped" else ())
+    if base == "clamped" and model.families[0] not in ffrf._ROOT_TANGENT:
+        raise OptionError("basis", f"a clamped base needs link 1 in {ffrf._ROOT_TANGENT}, "
+                                   f"got {model.families[0]!r}")
+    bases = model.link_bases()
+    system = ffrf.build(model, bases=bases)
+    ode = _Ode2(system)
+    fc = _FrameChain(system, bases)
+    M, G, K, r0 = ffrf_spin_matrices(ode, fc, W, step)
+    keep = np.arange(1 if base == "clamped" else 0, fc.nz)
+    t1 = time.perf_counter()
+    status = "ok" if W == 0.0 else NO_STIFFENING
+    if r0 > 1e-8:
+        status = f"the straight spin is not a relative equilibrium (residual {r0:.1e}); {status}"
+    return spin_result(chain, "ffrf", {**model.settings(), "equilibrium_residual": r0},
+                       (X[np.ix_(keep, keep)] for X in (M, G, K)), W, base, status, count, t0, t1)
