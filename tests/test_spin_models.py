@@ -151,7 +151,7 @@ def test_cli_linearize_about_the_spin(capsys):
     np.testing.assert_allclose(d["truth_rad_s"], truth(straight(1), 4.0), rtol=1e-12)
     assert max(abs(e) for e in d["relative_error"]) < 1e-7      # measured 5e-9 (pinned)
     assert main(["simulate", "--model", "amm", "--spin-rate", "1", "--duration", "0.1"]) == 2
-    assert main(["linearize", "--model", "ffrf", "--spin-rate", "1"]) == 2
+    assert main(["simulate", "--model", "ffrf", "--spin-rate", "1", "--duration", "0.1"]) == 2
     assert "--spin-rate" in capsys.readouterr().err
 
 
@@ -277,8 +277,9 @@ def test_free_spin_run_rings_at_the_spin_linearization(name, opts, run, tol):
 
 @pytest.mark.exudyn
 def test_ffrf_free_spin_misses_the_stiffening():
-    """ffrf has no spin linearization and no geometric stiffening: released spinning, it rings
-    where amm without stiffening (pinned-free shapes) does, well below the truth."""
+    """ffrf has no geometric stiffening: released spinning, it rings where amm without
+    stiffening (pinned-free shapes) does, and where its own spin linearization puts it, well
+    below the truth."""
     from flexchain.linearize.matching import identify
     from flexchain.sim.options import InitialState, RunSpec
     c = straight(2)
@@ -288,5 +289,8 @@ def test_ffrf_free_spin_misses_the_stiffening():
     nostiff = linearize_spin(c, W, "pinned-free", 8, stiffening=False, count=5).frequencies
     near = identify(hist, 4, truth=nostiff, kinds=("joints", "modal")).truth.relative_error
     assert np.abs(near).max() < 2e-3                           # measured 4.7e-4
+    own = get_model("ffrf")(c, modes=8, spin_rate=W).linearize(5).frequencies
+    mine = identify(hist, 4, truth=own, kinds=("joints", "modal")).truth.relative_error
+    assert np.abs(mine).max() < 1e-3
     far = identify(hist, 4, truth=truth(c, W, 5), kinds=("joints", "modal"), rtol=0.5)
     assert far.truth.relative_error[1] < -0.05                 # measured -8.1 %
