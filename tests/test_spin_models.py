@@ -291,6 +291,6 @@ def test_ffrf_free_spin_misses_the_stiffening():
     assert np.abs(near).max() < 2e-3                           # measured 4.7e-4
     own = get_model("ffrf")(c, modes=8, spin_rate=W).linearize(5).frequencies
     mine = identify(hist, 4, truth=own, kinds=("joints", "modal")).truth.relative_error
-    assert np.abs(mine).max() < 1e-3
+    assert np.abs(mine).max() < 5e-4         # measured 1.5e-4: (omega h)^2 / 12 of mode 4
     far = identify(hist, 4, truth=truth(c, W, 5), kinds=("joints", "modal"), rtol=0.5)
     assert far.truth.relative_error[1] < -0.05                 # measured -8.1 %

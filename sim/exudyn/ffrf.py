@@ -57,7 +57,8 @@ end (:func:`rigid_section_nodes`), with the items of :func:`system.moment_items`
 and joint masses sit at x = L of the inboard link.  ``docs/exudyn.md`` has the measurements.
 
 The model is the linear floating frame: no geometric stiffening (no foreshortening of the
-shapes), like the native assumed-modes model without it.
+shapes, a constant reduced stiffness), like the native assumed-modes model without it; about a
+steady spin (:func:`flexchain.sim.exudyn.spin.linearize_ffrf_spin`) its status says so.
 """
 from __future__ import annotations
 

@@ -1,4 +1,7 @@
-"""The Exudyn ANCF chain linearized about a steady spin, in the co-rotating frame.
+"""The Exudyn ANCF and floating-frame chains linearized about a steady spin, co-rotating.
+
+The floating frame (:func:`linearize_ffrf_spin`) is linearized in minimal coordinates, see
+:class:`_FrameChain` and :func:`ffrf_spin_matrices`; the rest of this docstring is the ANCF.
 
 Exudyn's ``ComputeODE2Eigenvalues`` linearizes about a state at rest and leaves out velocity
 terms (its damping matrix, with ``computeComplexEigenvalues``, is the Jacobian of the ODE2
@@ -261,8 +264,7 @@ class _FrameChain:
 
     def jacobian(self, z) -> np.ndarray:
         """Phi_z: the velocity map, column by column."""
-        zero = np.zeros(self.nz)
-        return np.column_stack([self.state(z, e)[1] for e in np.eye(self.nz)]) if self.nz else zero
+        return np.column_stack([self.state(z, e)[1] for e in np.eye(self.nz)])
 
     def scale(self) -> np.ndarray:
         s = np.ones(self.nz)
@@ -288,7 +290,8 @@ def ffrf_spin_matrices(ode: _Ode2, fc: _FrameChain, W: float, step: float = FD_S
     right-hand side are rotation invariant), so their linearization about ``z = 0,
     z' = W (1..1, 0..0)`` is the co-rotating one.  ``G = dR/dz'`` is exact up to round-off
     (R is quadratic in z'); ``K = dR/dz`` includes the change of M(q) times the centripetal
-    acceleration.  ``residual`` is ``|R|`` at the equilibrium, in units of ``M W^2``.
+    acceleration and that of Phi_z^T against the pins' tension, which Exudyn's
+    ``ComputeJacobianODE2RHS`` leaves out, so the whole residual is differenced instead.  ``residual`` is ``|R|`` at the equilibrium, in units of ``M W^2``.
     """
     z0 = np.zeros(fc.nz)
     zd0 = np.zeros(fc.nz)
@@ -312,7 +315,7 @@ def ffrf_spin_matrices(ode: _Ode2, fc: _FrameChain, W: float, step: float = FD_S
 #: links carry no centrifugal tension (``docs/notes/ffrfspin.md`` has the errors it leaves).
 NO_STIFFENING = ("no geometric stiffening: ObjectFFRFreducedOrder's linear shapes carry no "
                  "centrifugal tension, so the frequencies lie below the spinning truth's "
-                 "(flexchain.truth.spin.stiffening_rate gives the rate where this matters)")
+                 "(flexchain.truth.spin.stiffening_rate estimates the rate where this matters)")
 
 
 def linearize_ffrf_spin(chain: Chain, spin_rate: float, *, modes: int = ffrf.DEFAULT_MODES,
