@@ -16,7 +16,7 @@ from flexchain.sim.amm.spin import linearize_spin
 from flexchain.sim.base import get_model
 from flexchain.sim.exudyn.linear import linearize_ffrf
 from flexchain.sim.exudyn.spin import NO_STIFFENING, linearize_ffrf_spin
-from flexchain.truth.chain import Chain, Joint
+from flexchain.truth.chain import Chain, Joint, Link
 from flexchain.truth.checks import OptionError
 from flexchain.truth.spin import spinning_frequencies, tension_free_frequencies
 
@@ -76,6 +76,17 @@ def test_pinned_base_equals_amm_without_stiffening(n, lam, basis):
     assert r.zero_modes == a.zero_modes == 1
     assert r.settings["equilibrium_residual"] <= 1e-12
     np.testing.assert_allclose(r.frequencies, a.frequencies, rtol=1e-12)   # measured 3.5e-14
+
+
+@pytest.mark.parametrize("W", (0.5, 2.0))
+def test_mixed_chain_with_tip_mass_equals_amm_without_stiffening(W):
+    """Unequal links, a tip mass, reference angles (not used: the spin straightens the chain)."""
+    c = Chain(links=(Link(1.0, 1.0, 1.0), Link(0.7, 0.5, 2.0), Link(0.5, 1.5, 0.8)),
+              inboard="pinned", outboard="free", theta=(0.3, -0.2), tip_mass=0.3)
+    r = linearize_ffrf_spin(c, W, basis="mass-augmented", count=5)
+    a = linearize_spin(c, W, "mass-augmented", 8, stiffening=False, count=5)
+    assert r.zero_modes == a.zero_modes == 1
+    np.testing.assert_allclose(r.frequencies, a.frequencies, rtol=1e-12)   # measured 9e-15
 
 
 @pytest.mark.parametrize("n", (1, 2))
