@@ -37,6 +37,7 @@ from flexchain.sim.exudyn import system as run
 from flexchain.sim.modal import ModalResult
 from flexchain.sim.spinning import base_of, check_spin_rate, gyroscopic_frequencies, straight
 from flexchain.truth.chain import Chain
+from flexchain.truth.checks import OptionError
 
 #: Newton on the stretched equilibrium stops at this relative axial correction.
 NEWTON_TOL = 1e-13
@@ -348,7 +349,6 @@ def linearize_ffrf_spin(chain: Chain, spin_rate: float, *, modes: int = ffrf.DEF
         ``unstable_modes``, ``status``; for W > 0 the status says that the model has no
         geometric stiffening (:data:`NO_STIFFENING`).
     """
-    from flexchain.truth.checks import OptionError
     W = check_spin_rate(spin_rate)
     base = base_of(chain, base)
     t0 = time.perf_counter()
