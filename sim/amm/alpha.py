@@ -459,6 +459,16 @@ class CompiledLoop:
             return stopped(self.t0 + ist[I_STEP] * self.h, interrupted_message())
         return "ok"
 
+    def _loop_state(self, Qo, QDo, q, qd):
+        """Sample 0 written, and the integer and float state (this module's slots) of a
+        compiled loop at step 0: ``(ist, fst)``."""
+        Qo[0], QDo[0] = q, qd
+        ist = np.zeros(10, dtype=np.int64)
+        fst = np.zeros(6)
+        ist[I_NOUT] = 1
+        fst[F_SCALE] = self._scale
+        return ist, fst
+
     def _count(self, ist, lu):
         """The Newton loops' counters into ``stats``."""
         self.stats.update(steps=int(ist[I_STEP]), nfev=int(ist[I_NFEV]) + 1,
@@ -517,11 +527,7 @@ class CompiledGeneralizedAlpha(CompiledLoop, GeneralizedAlpha):
             q, qd = self.q.copy(), self.qd.copy()
             qdd, acc = self.qdd.copy(), self.a.copy()
             aux = np.zeros(na)
-            Qo[0], QDo[0] = q, qd
-            ist = np.zeros(10, dtype=np.int64)
-            fst = np.zeros(6)
-            ist[I_NOUT] = 1
-            fst[F_SCALE] = self._scale
+            ist, fst = self._loop_state(Qo, QDo, q, qd)
             fst[F_GDAMP] = self._g[-1] if na else 0.0
             J = np.zeros((nq, nq))
             args = (self.t0, self.h, par["alpha_m"], par["alpha_f"], par["beta"], par["gamma"],

@@ -207,11 +207,7 @@ class CompiledGaussLegendre(CompiledLoop, GaussLegendre):
             q, qd, qdd = self.q.copy(), self.qd.copy(), self.qdd.copy()
             X = np.ascontiguousarray(self.X)
             aux = np.zeros(na)
-            Qo[0], QDo[0] = q, qd
-            ist = np.zeros(10, dtype=np.int64)
-            fst = np.zeros(6)
-            ist[I_NOUT] = 1
-            fst[F_SCALE] = self._scale
+            ist, fst = self._loop_state(Qo, QDo, q, qd)
             LU = np.zeros((s * nq, s * nq))
             piv = np.zeros(s * nq, dtype=np.int64)
             coef = tuple(np.ascontiguousarray(a) for a in tableau(s))
