@@ -500,12 +500,12 @@ RESOLUTION_C = 0.07
 
 #: The floor of identified free-vibration frequencies against the model's own discrete ones
 #: from a bend of 1e-6 of the chain's length (the trade studies' free vibration), whatever the
-#: record's length: at most 2.3e-8 measured on the 2-link chain at 30 deg with a tip mass 0.3
-#: (amm N = 12, Gauss-Legendre h = 9.5e-3, 40 s), 6.5e-8 at a bend of 1e-5 on the chain at
-#: 45 deg.  Above it lies the amplitude's own frequency shift, ~A^2 and chain-dependent (the
-#: 4e-6 once taken for a floor of the method was that shift at twice the default bend):
-#: :data:`flexchain.scenarios.tradeoff.FREE_VIBRATION_AMPLITUDE`, docs/notes/lead-session3.md.
-IDENTIFICATION_FLOOR = 1e-7
+#: record's length: at most 1.2e-7 measured (mode 2 of the 2-link chain at 30 deg with a tip
+#: mass 0.3, 40 s; 6.9e-8 on the chain at 45 deg, 20 s), `benchmarks/bench_amplitude_floor.py`.
+#: Above it lies the bend's own frequency shift, chain-dependent: ~A^2 on the chain at 45 deg
+#: (1.1e-6 from the default bend of 1e-4, 4.1e-6 from 2e-4: the 4e-6 once taken for a floor
+#: of the method), about linear in A on the tip-mass chain's mode 2 (1.4e-6 from 1e-5).
+IDENTIFICATION_FLOOR = 2e-7
 #: Bins (2 pi / T) two neighbouring frequencies must lie apart for :func:`identify` to tell
 #: them apart (half the Blackman-Harris main lobe): a 3 s record of a chain whose first two
 #: frequencies lie 3.2 rad/s (1.5 bins) apart lost one of them.

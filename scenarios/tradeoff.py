@@ -48,10 +48,10 @@ DOMAINS = ("linear", "time", "both")
 COAST_RATES = (0.5, -1.0)
 #: Length of that coast (s).
 COAST_DURATION = 1.0
-#: Initial bend of the free vibrations, as a fraction of the chain's length.  The amplitude's
-#: own (nonlinear, ~A^2) frequency shift depends on the chain: from the default bend (1e-4)
-#: 3.3e-7 on the 2-link chain at 45 deg, but at 1e-5 already 1.3e-6 on mode 2 of the 2-link
-#: chain at 30 deg with a tip mass 0.3; at 1e-6 that is 3e-9 (docs/notes/lead-session3.md).
+#: Initial bend of the free vibrations, as a fraction of the chain's length.  The bend's own
+#: frequency shift depends on the chain (`benchmarks/bench_amplitude_floor.py`): from the
+#: default bend (1e-4) 1.1e-6 on the 2-link chain at 45 deg and 2.8e-5 on mode 2 of the 2-link
+#: chain at 30 deg with a tip mass 0.3; from 1e-6, 6.9e-8 and 1.2e-7.
 FREE_VIBRATION_AMPLITUDE = 1e-6
 #: Wall time after which one time run stops (its row then says so).
 MAX_WALL_S = 300.0
@@ -85,6 +85,11 @@ class Candidate:
 
     def build(self, chain: Chain) -> Model:
         return get_model(self.model)(chain, **self.opts)
+
+    @property
+    def method(self) -> str:
+        """The integrator its runs use: its rung's, else the model's first."""
+        return self.run_fields.get("method") or get_model(self.model).methods[0]
 
     def run_spec(self, duration: float, max_wall_s: float | None = MAX_WALL_S) -> RunSpec:
         return RunSpec(duration=float(duration), max_wall_s=max_wall_s, **self.run_fields)
@@ -188,11 +193,9 @@ def ringing_error(candidate_: Candidate, omega_model, truth) -> float:
     """Worst relative error of the frequencies ``omega_model`` as the candidate's integrator
     rings them, against ``truth`` (the model's error and the integrator's in one number)."""
     run = candidate_.run_fields
-    method = run.get("method") or get_model(candidate_.model).methods[0]
-    rung = get_method(method).ringing_frequencies(np.asarray(omega_model, dtype=float),
-                                                  step=run.get("step"),
-                                                  rho_inf=run.get("rho_inf", 1.0),
-                                                  stages=run.get("stages"))
+    rung = get_method(candidate_.method).ringing_frequencies(
+        np.asarray(omega_model, dtype=float), step=run.get("step"),
+        rho_inf=run.get("rho_inf", 1.0), stages=run.get("stages"))
     return float(np.max(np.abs(np.asarray(rung) / np.asarray(truth) - 1.0)))
 
 
@@ -434,9 +437,8 @@ def folds_onto_band(tc: Candidate, spectra, truths, count: int, duration: float)
     (:func:`~flexchain.linearize.matching.folded_collision`): its FFT check would fail."""
     run = {k: tc.run_fields.get(k) for k in ("step", "stages")}
     run["rho_inf"] = tc.run_fields.get("rho_inf", 1.0)
-    method = tc.run_fields.get("method") or get_model(tc.model).methods[0]
     bins = 2 * np.pi / duration
-    return any(sp is not None and folded_collision(folded_lines(sp, method, **run), t[:count],
+    return any(sp is not None and folded_collision(folded_lines(sp, tc.method, **run), t[:count],
                                                    bins, np.pi / run["step"])
                for sp, t in zip(spectra, truths))
 

@@ -73,17 +73,16 @@ def test_too_short_a_record_says_how_long_it_must_be():
                            duration=2.0, progress=False, models=["amm"])
     assert sel.choice is None and "--duration >=" in sel.status
     # 1e-7 lies below the identification floor of a free vibration (IDENTIFICATION_FLOOR,
-    # 2.3e-8 measured): refused with the reason, not chosen wrongly
+    # 1.2e-7 measured: benchmarks/bench_amplitude_floor.py): refused with the reason
     sel = selection.select(UNSEEN["tip mass"], count=4, tolerance=1e-7, domain="time",
                            duration=40.0, progress=False, models=["amm"])
     assert sel.choice is None and "however long the record" in sel.status
 
 
 def test_a_time_choice_at_1e_6_meets_it_when_run():
-    """From the trade studies' small bend (1e-6 of the length) the amplitude's own shift stays
-    near 3e-9; the choice (Gauss-Legendre, N = 12, h = 0.0112) measured 4.2e-7 against its
-    predicted 9.6e-7.  At a bend of 1e-5 the same choice measured 1.25e-6: mode 2 of this
-    chain shifts by 1.3e-6 there."""
+    """From the trade studies' small bend (1e-6 of the length) the bend's own shift on this
+    chain is 1.2e-7 (1.4e-6 from 1e-5: benchmarks/bench_amplitude_floor.py); the choice
+    (Gauss-Legendre, N = 16, h = 0.0112) measured 9.1e-8 against its predicted 6.6e-7."""
     sel = selection.select(UNSEEN["tip mass"], count=4, tolerance=1e-6, domain="time",
                            duration=40.0, verify_choice=True, progress=False, models=["amm"])
     assert sel.status == "ok" and "--amplitude" in sel.choice["args"]

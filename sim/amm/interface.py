@@ -129,12 +129,14 @@ class AssumedModes(Model):
         return max_frequency(self.chain, chain_bases(self.chain, self.options.basis,
                                                      self.options.modes))
 
-    def default_dt_out(self, run: RunSpec, method: str, step: float | None) -> float:
+    def default_dt_out(self, run: RunSpec, method: str, step: float | None,
+                       top: float) -> float:
         """Every step of generalized-alpha (it rings only below pi/h); otherwise a quarter of
-        the highest mode's period, so that the record's Nyquist frequency is twice it."""
+        the period of the highest mode, ``top`` (rad/s: :meth:`max_frequency`), so that the
+        record's Nyquist frequency is twice it."""
         if method == "generalized-alpha":
             return step
-        return min(math.pi / (2.0 * self.max_frequency()), run.duration / 16.0)
+        return min(math.pi / (2.0 * top), run.duration / 16.0)
 
     def simulate(self, run: RunSpec = RunSpec(), initial: InitialState = InitialState(),
                  inputs=None):
@@ -159,10 +161,12 @@ class AssumedModes(Model):
         o = self.options
         refuse_spin_in_run(o)
         model = self if basis == o.basis else self.on_options(basis=basis)
+        top = model.max_frequency()  # an eigensolve with enriched or constrained bases: once
         step = run.step
         if method == "generalized-alpha" and step is None:
-            step = default_step(model.max_frequency(), run.duration)
-        dt_out = run.dt_out if run.dt_out is not None else model.default_dt_out(run, method, step)
+            step = default_step(top, run.duration)
+        dt_out = (run.dt_out if run.dt_out is not None
+                  else model.default_dt_out(run, method, step, top))
         hist = simulate(self.chain, basis=basis, modes=o.modes, duration=run.duration,
                         integrator=method, step=step, rtol=run.rtol, atol=run.atol,
                         rho_inf=run.rho_inf, theta1=initial.theta1, rates=initial.rates,
@@ -171,17 +175,19 @@ class AssumedModes(Model):
                         prescribed=prescribed, torque=torque, dt_out=dt_out, backend=o.backend,
                         max_wall_s=run.max_wall_s, loop=o.loop,
                         **{f: getattr(run, f) for f in METHOD_FIELDS if getattr(run, f) is not None})
-        return hist.with_updates(settings={"max_frequency_rad_s": model.max_frequency(),
+        return hist.with_updates(settings={"max_frequency_rad_s": top,
                                            "model_frequencies_rad_s": model._folding_spectrum(
-                                               run, method, step, dt_out)})
+                                               run, method, step, dt_out, top)})
 
-    def _folding_spectrum(self, run: RunSpec, method: str, step, dt_out) -> list | None:
+    def _folding_spectrum(self, run: RunSpec, method: str, step, dt_out,
+                          top: float) -> list | None:
         """The spectrum (rule 9) where the record needs it: every step of a fixed step at
-        which the integrator rings the highest mode above pi/h (its modes then fold)."""
+        which the integrator rings the highest mode (``top``, rad/s) above pi/h (its modes
+        then fold)."""
         from flexchain.sim.integrators import get_method
         if step is None or dt_out > step * (1.0 + 1e-9):
             return None
-        ring = get_method(method).ringing_frequencies([self.max_frequency()], step=step,
+        ring = get_method(method).ringing_frequencies([top], step=step,
                                                       rho_inf=run.rho_inf, stages=run.stages)
         return self.spectrum() if ring[0] > math.pi / step * (1.0 + 1e-9) else None
 
